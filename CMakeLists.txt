@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.16)
+project(georient VERSION 0.1.0 DESCRIPTION "Photogrammetric absolute orientation" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GEORIENT_BUILD_APPS "Build the georient command-line program" ON)
+option(GEORIENT_BUILD_TESTS "Build the GoogleTest suite and register it with CTest" ON)
+option(GEORIENT_BUILD_BENCHMARKS "Build the Google Benchmark programs and experiments" ON)
+option(GEORIENT_NATIVE "Compile for this machine's CPU (-march=native); off for portable builds" OFF)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake" "/usr/share/cmake/geographiclib")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(GeographicLib REQUIRED)  # Debian ships only FindGeographicLib.cmake, no config
+if(NOT TARGET GeographicLib::GeographicLib)
+  add_library(GeographicLib::GeographicLib UNKNOWN IMPORTED)
+  set_target_properties(GeographicLib::GeographicLib PROPERTIES
+    IMPORTED_LOCATION "${GeographicLib_LIBRARIES}"
+    INTERFACE_INCLUDE_DIRECTORIES "${GeographicLib_INCLUDE_DIRS}")
+endif()
+find_package(nlohmann_json 3 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(fmt REQUIRED)
+if(GEORIENT_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+endif()
+
+# Warnings for our own targets only; never -ffast-math (the solvers rely on IEEE semantics).
+add_library(georient_warnings INTERFACE)
+target_compile_options(georient_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>)
+if(GEORIENT_NATIVE)
+  target_compile_options(georient_warnings INTERFACE -march=native)
+endif()
+
+add_subdirectory(lib)
+if(GEORIENT_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(GEORIENT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GEORIENT_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

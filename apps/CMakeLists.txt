@@ -1,0 +1,1 @@
+# Thin main() code only: everything testable lives in lib/.

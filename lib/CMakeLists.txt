@@ -1,0 +1,31 @@
+# The georient library, in layers with one direction of dependency:
+#   core (value types, moments, closed forms) -> refine (Ceres), icp (nanoflann)
+#   core -> geodesy (GeographicLib) -> io (coordinate files, point clouds, transform files)
+# Each layer is its own target, so a layer cannot reach up; georient::georient links them all.
+# Public headers live in include/georient/ and include no Ceres or GeographicLib header.
+
+# georient_module(NAME SOURCES src... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+function(georient_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} ${ARG_SOURCES})
+  add_library(georient::${name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS}
+    PRIVATE $<BUILD_INTERFACE:georient_warnings> ${ARG_PRIVATE_DEPS})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  set_property(GLOBAL APPEND PROPERTY GEORIENT_MODULES ${name})
+endfunction()
+
+georient_module(georient_core
+  SOURCES src/transform.cpp src/moments.cpp src/closed_form.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
+
+# (further modules are added below by their owners, one call each)
+
+# The umbrella target users link: georient::georient.
+get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)
+add_library(georient INTERFACE)
+add_library(georient::georient ALIAS georient)
+target_link_libraries(georient INTERFACE ${_modules})

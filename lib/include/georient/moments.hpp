@@ -1,0 +1,66 @@
+// georient: the one statistics pass shared by every closed-form solver.
+//
+// For corresponding points p_i (source) and q_i (target) with weights w_i >= 0 it forms, in one
+// pass over the data, with no copy and no allocation:
+//
+//     W  = sum w_i                                   weight sum
+//     p̄  = sum w_i p_i / W,  q̄ = sum w_i q_i / W     weighted centroids
+//     M  = sum w_i (q_i - q̄)(p_i - p̄)^T             cross-covariance, target x source^T
+//     Sp = sum w_i (p_i - p̄)(p_i - p̄)^T             source scatter (P'P'^t of Makovetskii eq. 23)
+//     Sq = sum w_i (q_i - q̄)(q_i - q̄)^T             target scatter
+//
+// M is Makovetskii et al.'s matrix of eq. (11) (M = Q'P'^t), the transpose of Lorusso et al.'s
+// correlation matrix H of eq. (2). Every orthogonal solver maximises <R, M> (Makovetskii eq. 12).
+//
+// Precision: survey coordinates are large (UTM ~1e6 m, ECEF ~6.4e6 m) while a block spans a few
+// hundred metres. Every point is first shifted by a reference point (the first point with positive
+// weight), so the products are of numbers of the size of the block, not of the coordinates; the
+// centred sums are then recovered from the shifted sums. With the reference inside the data the
+// offset of the centroid is at most the extent of the block, so the recovery loses at most a factor
+// (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace georient {
+
+/// Sums of one pass over corresponding points; see the file comment for the definitions.
+struct PointMoments {
+  Eigen::Index num_points = 0;  ///< points with a positive weight
+  double weight_sum = 0.0;      ///< W
+  bool finite = true;           ///< false if any coordinate or weight was NaN or infinite
+
+  /// The shift applied before any product: the first point with positive weight.
+  Eigen::Vector3d source_reference = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_reference = Eigen::Vector3d::Zero();
+
+  /// Raw sums of the shifted coordinates p~ = p - source_reference, q~ = q - target_reference:
+  /// sum w p~, sum w q~, sum w q~ p~^T, sum w p~ p~^T, sum w q~ q~^T. (The dual quaternion solver
+  /// works on these, as Walker et al. do on uncentred data.)
+  Eigen::Vector3d shifted_source_sum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d shifted_target_sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d shifted_cross = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d shifted_source_scatter = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d shifted_target_scatter = Eigen::Matrix3d::Zero();
+
+  /// Centred quantities (valid when weight_sum > 0).
+  Eigen::Vector3d source_centroid = Eigen::Vector3d::Zero();   ///< p̄
+  Eigen::Vector3d target_centroid = Eigen::Vector3d::Zero();   ///< q̄
+  Eigen::Matrix3d cross_covariance = Eigen::Matrix3d::Zero();  ///< M = sum w q' p'^T
+  Eigen::Matrix3d source_scatter = Eigen::Matrix3d::Zero();    ///< Sp = sum w p' p'^T
+  Eigen::Matrix3d target_scatter = Eigen::Matrix3d::Zero();    ///< Sq = sum w q' q'^T
+};
+
+/// One pass with unit weights. `source` and `target` hold one point per column and must have the
+/// same number of columns (else georient::Error).
+PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
+                             const Eigen::Ref<const Eigen::Matrix3Xd>& target);
+
+/// One pass with per-point weights (same length as the point arrays, each >= 0; a negative weight
+/// throws georient::Error). A zero weight removes the point exactly; an integer weight k is the
+/// same as the point repeated k times.
+PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
+                             const Eigen::Ref<const Eigen::Matrix3Xd>& target,
+                             const Eigen::Ref<const Eigen::VectorXd>& weights);
+
+}  // namespace georient

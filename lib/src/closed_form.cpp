@@ -1,0 +1,520 @@
+// Closed-form absolute orientation. Notation as in moments.hpp:
+//   M  = sum w q' p'^T   (target x source^T; [M] eq. 11; [L] eq. 2 has H = M^T)
+//   Sp = sum w p' p'^T   (source scatter, [M] P'P'^t)
+// Every orthogonal method maximises <R, M> ([M] eq. 12); the translation is always
+// t = q̄ - s R p̄ ([M] eq. 4, with the scale of a similarity), except for the dual quaternion method,
+// which yields its own translation from the dual part.
+#include "georient/closed_form.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+struct MethodInfo {
+  Method method;
+  const char* name;
+  Group group;
+};
+
+constexpr std::array<MethodInfo, 13> kMethods = {{
+    {Method::kArunSvd, "arun_svd", Group::kSO3},
+    {Method::kArunSvdO3, "arun_svd_o3", Group::kO3},
+    {Method::kHornMatrix, "horn_matrix", Group::kSO3},
+    {Method::kHornQuaternion, "horn_quaternion", Group::kSO3},
+    {Method::kWalkerDualQuaternion, "walker_dual_quaternion", Group::kSO3},
+    {Method::kAffine, "affine", Group::kGL3},
+    {Method::kAffineProjectedO3, "affine_o3", Group::kO3},
+    {Method::kAffineProjectedO3Svd, "affine_o3_svd", Group::kO3},
+    {Method::kAffineProjectedSO3, "affine_so3", Group::kSO3},
+    {Method::kExactO3, "exact_o3", Group::kO3},
+    {Method::kExactO3Svd, "exact_o3_svd", Group::kO3},
+    {Method::kExactSO3, "exact_so3", Group::kSO3},
+    {Method::kExactSO3Svd, "exact_so3_svd", Group::kSO3},
+}};
+
+const MethodInfo& info(Method method) {
+  for (const auto& m : kMethods) {
+    if (m.method == method) return m;
+  }
+  throw Error("unknown georient::Method value");
+}
+
+bool is_affine_family(Method method) {
+  return method == Method::kAffine || method == Method::kAffineProjectedO3 ||
+         method == Method::kAffineProjectedO3Svd || method == Method::kAffineProjectedSO3;
+}
+
+std::string format(const char* fmt, double a, double b = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, fmt, a, b);
+  return buffer;
+}
+
+// Principal RMS extents sqrt(eig(S / W)), descending. Negative rounding of a zero eigenvalue is
+// clamped to 0 (the scatter is positive semi-definite).
+Eigen::Vector3d principal_extents(const Eigen::Matrix3d& scatter, double weight_sum) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter / weight_sum, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+  return {std::sqrt(std::max(ev(2), 0.0)), std::sqrt(std::max(ev(1), 0.0)),
+          std::sqrt(std::max(ev(0), 0.0))};
+}
+
+// Eq. 30 of [M] (and the Umeyama/Kanatani correction of [L] §2.1): the orthogonal matrix nearest to
+// A = U D V^t, R = U diag(1, 1, d) V^t with d = sgn det(U V^t) for SO(3), d = 1 for O(3) (eq. 22).
+Eigen::Matrix3d nearest_orthogonal_svd(const Eigen::JacobiSVD<Eigen::Matrix3d>& svd, bool proper) {
+  const Eigen::Matrix3d& u = svd.matrixU();
+  const Eigen::Matrix3d& v = svd.matrixV();
+  Eigen::Vector3d d(1.0, 1.0, 1.0);
+  // sgn det(U) != sgn det(V) <=> det(U V^t) < 0; the smallest singular value's pair is flipped.
+  if (proper && u.determinant() * v.determinant() < 0.0) d(2) = -1.0;
+  return u * d.asDiagonal() * v.transpose();
+}
+
+// Horn et al.'s polar factor A (A^t A)^{-1/2} = sum_i (A r_i / sqrt(lambda_i)) r_i^t, with
+// (lambda_i, r_i) the eigen-pairs of A^t A in descending order ([M] eq. 13-15, 17, 21; [L] §2.2).
+// Numerical trick: A r_i is divided by its own computed norm, equal to sqrt(lambda_i) in exact
+// arithmetic. The norm is accurate to eps*sigma_1 absolute, the eigenvalue only to eps*sigma_1^2,
+// so for a thin configuration this keeps the columns unit length where sqrt(lambda_3) would not.
+// `flip_last` multiplies the last term by -1: [M] eq. 27, R = U R diag(1, 1, -1) R^t.
+// `complete_last` replaces the last column by the unit normal of the first two, with the sign
+// that makes det R = +1: the corrected planar formula of [L] §2.2 (see horn_matrix below).
+Eigen::Matrix3d horn_polar(const Eigen::Matrix3d& a, bool flip_last, bool complete_last) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a.transpose() * a);
+  // Eigen sorts ascending; column 2 is lambda_1 (largest), column 0 is lambda_3 (smallest).
+  const Eigen::Matrix3d& r = eig.eigenvectors();
+  const Eigen::Vector3d r1 = r.col(2), r2 = r.col(1), r3 = r.col(0);
+  const Eigen::Vector3d c1 = (a * r1).normalized();
+  const Eigen::Vector3d c2 = (a * r2).normalized();
+  Eigen::Vector3d c3;
+  if (complete_last) {
+    // (c1, c2, c1 x c2) is right-handed, so det R = det[r1 r2 r3] for this choice: take the sign
+    // that makes it +1.
+    const double handedness =
+        Eigen::Matrix3d((Eigen::Matrix3d() << r1, r2, r3).finished()).determinant();
+    c3 = (handedness > 0.0 ? 1.0 : -1.0) * c1.cross(c2).normalized();
+  } else {
+    c3 = (a * r3).normalized();
+    if (flip_last) c3 = -c3;
+  }
+  return c1 * r1.transpose() + c2 * r2.transpose() + c3 * r3.transpose();
+}
+
+// 4x4 matrices of quaternion multiplication, quaternions stored vector part first, [v; v0], as
+// in Walker et al.: Q(a) b = a ⊗ b and W(a) b = b ⊗ a (Hamilton product).
+Eigen::Matrix4d quat_left(const Eigen::Vector3d& v, double v0 = 0.0) {
+  Eigen::Matrix4d m;
+  m << v0, -v(2), v(1), v(0),  //
+      v(2), v0, -v(0), v(1),   //
+      -v(1), v(0), v0, v(2),   //
+      -v(0), -v(1), -v(2), v0;
+  return m;
+}
+Eigen::Matrix4d quat_right(const Eigen::Vector3d& v, double v0 = 0.0) {
+  Eigen::Matrix4d m;
+  m << v0, v(2), -v(1), v(0),  //
+      -v(2), v0, v(0), v(1),   //
+      v(1), -v(0), v0, v(2),   //
+      -v(0), -v(1), -v(2), v0;
+  return m;
+}
+
+// sum_i w_i Q(a_i)^t W(b_i) for a bilinear sum given as C = sum_i w_i a_i b_i^t: Q^t W is bilinear
+// in (a, b), so the sum needs only C.
+Eigen::Matrix4d sum_qt_w(const Eigen::Matrix3d& c) {
+  Eigen::Matrix4d s = Eigen::Matrix4d::Zero();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Matrix4d qt = quat_left(Eigen::Vector3d::Unit(j)).transpose();
+    for (int k = 0; k < 3; ++k) s += c(j, k) * qt * quat_right(Eigen::Vector3d::Unit(k));
+  }
+  return s;
+}
+
+struct Prepared {
+  Diagnostics diagnostics;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd;  // of M
+};
+
+Estimate failure(Method method, Status status, std::string reason, const Diagnostics& d) {
+  Estimate e;
+  e.method = method;
+  e.status = status;
+  e.reason = std::move(reason);
+  e.diagnostics = d;
+  return e;
+}
+
+// Diagnostics and the checks every method shares. Returns a non-usable Estimate when the data
+// cannot determine the transform for this method.
+std::optional<Estimate> check_data(Method method, const PointMoments& m, const SolveOptions& opt,
+                                   Prepared& prep) {
+  Diagnostics& d = prep.diagnostics;
+  d.num_points = m.num_points;
+  d.weight_sum = m.weight_sum;
+  if (!m.finite) {
+    return failure(method, Status::kNonFiniteInput, "a coordinate or weight is NaN or infinite", d);
+  }
+  if (m.num_points < minimum_points(method)) {
+    return failure(method, Status::kTooFewPoints,
+                   std::to_string(m.num_points) + " points with positive weight; " +
+                       method_name(method) + " needs at least " +
+                       std::to_string(minimum_points(method)),
+                   d);
+  }
+  const double w = m.weight_sum;
+  d.source_extent = principal_extents(m.source_scatter, w);
+  d.target_extent = principal_extents(m.target_scatter, w);
+  prep.svd.compute(m.cross_covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = prep.svd.singularValues();
+  d.cross_singular_values = sv / w;
+  const double tol = opt.degeneracy_tolerance;
+  const double det_sign = prep.svd.matrixU().determinant() * prep.svd.matrixV().determinant() *
+                          (sv(2) > 0.0 ? 1.0 : 0.0);
+  d.cross_det_sign = sv(2) <= tol * sv(0) ? 0 : (det_sign > 0.0 ? 1 : -1);
+  d.uniqueness_gap = sv(0) > 0.0 ? (sv(1) + (det_sign < 0.0 ? -sv(2) : sv(2))) / sv(0) : 0.0;
+  d.source_condition =
+      d.source_extent(2) > 0.0 ? d.source_extent(0) / d.source_extent(2) : HUGE_VAL;
+
+  // Coincident: a spread below the rounding of the coordinates themselves is no spread.
+  auto coincident = [](const Eigen::Vector3d& extent, const Eigen::Vector3d& reference) {
+    return extent(0) <= 64.0 * kEps * std::max(1.0, reference.cwiseAbs().maxCoeff());
+  };
+  if (coincident(d.source_extent, m.source_reference)) {
+    return failure(method, Status::kCoincident,
+                   format("all source points coincide (spread %.3g)", d.source_extent(0)), d);
+  }
+  if (coincident(d.target_extent, m.target_reference)) {
+    return failure(method, Status::kCoincident,
+                   format("all target points coincide (spread %.3g)", d.target_extent(0)), d);
+  }
+  if (d.source_extent(1) <= tol * d.source_extent(0)) {
+    return failure(method, Status::kCollinear,
+                   format("source points are collinear (extent ratio %.3g <= %.3g): the rotation "
+                          "about the line is undetermined",
+                          d.source_extent(1) / d.source_extent(0), tol),
+                   d);
+  }
+  if (d.target_extent(1) <= tol * d.target_extent(0)) {
+    return failure(method, Status::kCollinear,
+                   format("target points are collinear (extent ratio %.3g <= %.3g): the rotation "
+                          "about the line is undetermined",
+                          d.target_extent(1) / d.target_extent(0), tol),
+                   d);
+  }
+  if (is_affine_family(method) && d.source_extent(2) <= tol * d.source_extent(0)) {
+    return failure(method, Status::kPlanar,
+                   format("source points are coplanar (extent ratio %.3g <= %.3g): the affine map "
+                          "is undetermined off the plane",
+                          d.source_extent(2) / d.source_extent(0), tol),
+                   d);
+  }
+  if (!is_affine_family(method) && d.uniqueness_gap <= tol) {
+    return failure(
+        method, Status::kAmbiguous,
+        format("M is rank deficient (uniqueness gap %.3g <= %.3g): several rotations fit "
+               "equally well; are the correspondences right?",
+               d.uniqueness_gap, tol),
+        d);
+  }
+  const bool m_rank2 = sv(2) <= tol * sv(0);
+  if ((method == Method::kExactO3 || method == Method::kExactSO3) && m_rank2) {
+    return failure(method, Status::kPlanar,
+                   format("M has rank 2 (sigma3/sigma1 = %.3g, planar data): [M] eq. 17/27 need "
+                          "rank 3; exact_so3_svd or arun_svd solve this case",
+                          sv(2) / sv(0)),
+                   d);
+  }
+  const bool o3_result = method_group(method) == Group::kO3;
+  if (o3_result && m_rank2) {
+    return failure(method, Status::kPlanar,
+                   format("M has rank 2 (sigma3/sigma1 = %.3g, planar data): the O(3) optimum is "
+                          "not unique (the mirror image through the plane fits equally well)",
+                          sv(2) / sv(0)),
+                   d);
+  }
+  return std::nullopt;
+}
+
+// [L] §2.4 and eq. 3: Walker, Shao & Volz. With r the rotation quaternion and s the dual part,
+// the residual of a point pair, multiplied on the right by r (which preserves its norm), is
+//   (d - R m - T) ⊗ r = (Q(d) - W(m)) r - 2 s,   with s = T ⊗ r / 2,
+// so   E(r, s) = r^t C1 r - 4 s^t C3 r + 4 W s^t s  (+ the normal term, which has no s),
+//   C1 = sum b (Q(d) - W(m))^t (Q(d) - W(m)) + sum a (Q(n1) - W(n2))^t (Q(n1) - W(n2)),
+//   C3 = sum b (Q(d) - W(m)).
+// Minimising over s under r^t s = 0 gives s = C3 r / (2 W) (r^t C3 r = 0 for pure quaternions),
+// and then E = r^t (C1 - C3^t C3 / W) r: r is the eigenvector of the smallest eigenvalue of that
+// matrix (equivalently the largest of Walker's A = C3^t C3 / W - C1). T = 2 s ⊗ r* = 2 W(r)^t s.
+// The points are those of the moments pass, shifted by a reference data point (not the centroid:
+// with centred data C3 = 0 and the method would reduce to Horn's). The shift bounds the
+// magnitudes by the extent of the data, so UTM/ECEF coordinates lose nothing.
+Eigen::Quaterniond walker_rotation(const PointMoments& m, const NormalPairs* normals,
+                                   Eigen::Vector3d& shifted_translation, double& eigen_gap) {
+  const double w = m.weight_sum;
+  const double sum_sq = m.shifted_source_scatter.trace() + m.shifted_target_scatter.trace();
+  // Q(a)^t Q(a) = W(a)^t W(a) = |a|^2 I for pure a; the cross terms come from sum_qt_w.
+  const Eigen::Matrix4d qtw = sum_qt_w(m.shifted_cross);
+  Eigen::Matrix4d c1 = sum_sq * Eigen::Matrix4d::Identity() - qtw - qtw.transpose();
+  if (normals != nullptr) {
+    for (Eigen::Index i = 0; i < normals->source.cols(); ++i) {
+      const double a = normals->weights.size() == 0 ? 1.0 : normals->weights(i);
+      const Eigen::Matrix4d e =
+          quat_left(normals->target.col(i)) - quat_right(normals->source.col(i));
+      c1 += a * e.transpose() * e;
+    }
+  }
+  const Eigen::Matrix4d c3 = quat_left(m.shifted_target_sum) - quat_right(m.shifted_source_sum);
+  const Eigen::Matrix4d b = c1 - c3.transpose() * c3 / w;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(0.5 * (b + b.transpose()));
+  const Eigen::Vector4d r = eig.eigenvectors().col(0);  // smallest eigenvalue
+  eigen_gap = eig.eigenvalues()(1) - eig.eigenvalues()(0);
+  const Eigen::Vector4d s = c3 * r / (2.0 * w);
+  const Eigen::Vector4d t = 2.0 * quat_right(r.head<3>(), r(3)).transpose() * s;
+  shifted_translation = t.head<3>();
+  return Eigen::Quaterniond(r(3), r(0), r(1), r(2)).normalized();
+}
+
+// [L] §2.3: Horn's unit quaternion; the eigenvector of the largest eigenvalue of P, built from
+// H = M^t exactly as printed in [L] (scalar part first).
+Eigen::Quaterniond horn_quaternion(const Eigen::Matrix3d& m, double& eigen_gap) {
+  const Eigen::Matrix3d h = m.transpose();
+  Eigen::Matrix4d p;
+  p << h(0, 0) + h(1, 1) + h(2, 2), h(1, 2) - h(2, 1), h(2, 0) - h(0, 2), h(0, 1) - h(1, 0),
+      h(1, 2) - h(2, 1), h(0, 0) - h(1, 1) - h(2, 2), h(0, 1) + h(1, 0), h(2, 0) + h(0, 2),
+      h(2, 0) - h(0, 2), h(0, 1) + h(1, 0), h(1, 1) - h(0, 0) - h(2, 2), h(1, 2) + h(2, 1),
+      h(0, 1) - h(1, 0), h(2, 0) + h(0, 2), h(1, 2) + h(2, 1), h(2, 2) - h(1, 1) - h(0, 0);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(p);
+  const Eigen::Vector4d q = eig.eigenvectors().col(3);  // largest eigenvalue
+  eigen_gap = eig.eigenvalues()(3) - eig.eigenvalues()(2);
+  return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
+}
+
+// [M] eq. 23: R_a = M (P'P'^t)^{-1}, solved as Sp R_a^t = M^t with a Cholesky (LDL^t) of the
+// symmetric positive definite scatter instead of forming its inverse.
+Eigen::Matrix3d affine_linear(const PointMoments& m) {
+  return m.source_scatter.ldlt().solve(m.cross_covariance.transpose()).transpose();
+}
+
+double scale_for(const PointMoments& m, const Eigen::Matrix3d& r, ScaleMode mode) {
+  switch (mode) {
+    case ScaleMode::kFixed:
+      return 1.0;
+    case ScaleMode::kUmeyama:  // minimises sum w |q' - s R p'|^2 over s: s = <R, M> / tr(Sp)
+      return (r.array() * m.cross_covariance.array()).sum() / m.source_scatter.trace();
+    case ScaleMode::kHornSymmetric:  // ratio of RMS spreads: swapping the sets gives 1/s
+      return std::sqrt(m.target_scatter.trace() / m.source_scatter.trace());
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+const std::vector<Method>& all_methods() {
+  static const std::vector<Method> methods = [] {
+    std::vector<Method> v;
+    for (const auto& m : kMethods) v.push_back(m.method);
+    return v;
+  }();
+  return methods;
+}
+
+const char* method_name(Method method) { return info(method).name; }
+
+std::optional<Method> method_from_name(std::string_view name) {
+  for (const auto& m : kMethods) {
+    if (name == m.name) return m.method;
+  }
+  return std::nullopt;
+}
+
+Group method_group(Method method) { return info(method).group; }
+
+int minimum_points(Method method) { return is_affine_family(method) ? 4 : 3; }
+
+bool is_usable(Status status) {
+  return status == Status::kOk || status == Status::kReflectionCorrected ||
+         status == Status::kReflection;
+}
+
+const char* status_name(Status status) {
+  switch (status) {
+    case Status::kOk:
+      return "ok";
+    case Status::kReflectionCorrected:
+      return "reflection_corrected";
+    case Status::kReflection:
+      return "reflection";
+    case Status::kPlanar:
+      return "planar";
+    case Status::kCollinear:
+      return "collinear";
+    case Status::kAmbiguous:
+      return "ambiguous";
+    case Status::kCoincident:
+      return "coincident";
+    case Status::kTooFewPoints:
+      return "too_few_points";
+    case Status::kNonFiniteInput:
+      return "non_finite_input";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* normals,
+                    const SolveOptions& options) {
+  if (method == Method::kAffine && options.scale != ScaleMode::kFixed) {
+    throw Error("solve: the affine method has no separate scale; use ScaleMode::kFixed");
+  }
+  Prepared prep;
+  if (auto fail = check_data(method, m, options, prep)) return *std::move(fail);
+  Diagnostics& d = prep.diagnostics;
+  const Eigen::Matrix3d& cross = m.cross_covariance;
+
+  Estimate e;
+  e.method = method;
+  e.diagnostics = d;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  std::optional<Eigen::Vector3d> dq_translation;  // only the dual quaternion method has its own
+  switch (method) {
+    case Method::kArunSvd:
+      // [L] §2.1: H = U A V^t, R = V U^t, with V' = [v1 v2 -v3] when det R = -1 (Umeyama's
+      // general form). The SVD of M = H^t is H's with U and V swapped, so R = U_M diag V_M^t.
+    case Method::kExactSO3Svd:  // [M] eq. 30: the same formula
+      r = nearest_orthogonal_svd(prep.svd, true);
+      break;
+    case Method::kArunSvdO3:   // [L] §2.1 without the correction
+    case Method::kExactO3Svd:  // [M] eq. 22: R = U V^t
+      r = nearest_orthogonal_svd(prep.svd, false);
+      break;
+    case Method::kHornMatrix:
+      // [L] §2.2: R = H^t (sum u_i u_i^t / sqrt(lambda_i)), (lambda, u) = eig(H H^t) = eig(M^t M).
+      // When lambda_3 is negligible (planar) or det H < 0 the third term is replaced as in the
+      // corrected formula of [L]: R = H^t S+ ± X / sqrt|tr X|, X = [(H^t S+)(H^t S+)^t - I] u3
+      // u3^t. There (H^t S+)(H^t S+)^t - I = -n n^t, n the unit normal of the span of H^t u1, H^t
+      // u2, so X / sqrt|tr X| = ∓ n u3^t exactly; we use n u3^t directly, because the printed
+      // quotient is 0/0 when n ⟂ u3 (the plane's normal turned by 90 degrees) and inaccurate near
+      // it.
+      r = horn_polar(cross, false, d.cross_det_sign <= 0);
+      break;
+    case Method::kHornQuaternion:
+      r = horn_quaternion(cross, e.diagnostics.eigen_gap).toRotationMatrix();
+      e.diagnostics.eigen_gap /= 2.0 * prep.svd.singularValues()(0);
+      break;
+    case Method::kWalkerDualQuaternion: {
+      Eigen::Vector3d t_shifted;
+      r = walker_rotation(m, normals, t_shifted, e.diagnostics.eigen_gap).toRotationMatrix();
+      // The eigen-gap of C1 - C3^t C3 / W is twice that of Horn's P (see the header).
+      e.diagnostics.eigen_gap /= 4.0 * prep.svd.singularValues()(0);
+      // Back from the shifted frames: q - q_ref = R (p - p_ref) + T~.
+      dq_translation = m.target_reference - r * m.source_reference + t_shifted;
+      break;
+    }
+    case Method::kExactO3:  // [M] eq. 17 via eq. 13-15
+      r = horn_polar(cross, false, false);
+      break;
+    case Method::kExactSO3:  // [M] eq. 27: flip the smallest eigen-direction when det M < 0
+      r = horn_polar(cross, d.cross_det_sign < 0, false);
+      break;
+    case Method::kAffine:
+    case Method::kAffineProjectedO3:
+    case Method::kAffineProjectedO3Svd:
+    case Method::kAffineProjectedSO3: {
+      const Eigen::Matrix3d ra = affine_linear(m);  // [M] eq. 23
+      if (method == Method::kAffine) {
+        e.affine = AffineTransform(ra, m.target_centroid - ra * m.source_centroid);  // eq. 4
+        e.status = Status::kOk;
+        e.reason =
+            ra.determinant() < 0.0 ? "unique; det A < 0: the map mirrors" : "unique solution";
+        return e;
+      }
+      if (method == Method::kAffineProjectedO3) {
+        r = horn_polar(ra, false, false);  // [M] eq. 21 applied to R_a (§4.2, §6.2)
+      } else {
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(ra, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        const Eigen::Vector3d sa = svd.singularValues();
+        // The nearest rotation to R_a is unique iff sigma2 + sgn(det R_a) sigma3 > 0 (the same
+        // gap as for M): an exact mirror image (all sigma equal, det < 0) has a whole family.
+        if (method == Method::kAffineProjectedSO3 && ra.determinant() < 0.0 &&
+            sa(1) - sa(2) <= options.degeneracy_tolerance * sa(0)) {
+          return failure(method, Status::kAmbiguous,
+                         format("det R_a < 0 with sigma2 = sigma3 (gap %.3g): the nearest "
+                                "rotation to the affine solution is not unique",
+                                (sa(1) - sa(2)) / sa(0)),
+                         d);
+        }
+        // §6.3: eq. 22 (O(3)); §5.4/§6.7: eq. 30 (SO(3))
+        r = nearest_orthogonal_svd(svd, method == Method::kAffineProjectedSO3);
+      }
+      break;
+    }
+  }
+
+  const double s = scale_for(m, r, options.scale);
+  e.similarity.scale = s;
+  e.similarity.rotation = r;
+  e.similarity.translation = (dq_translation && options.scale == ScaleMode::kFixed)
+                                 ? *dq_translation
+                                 : Eigen::Vector3d(m.target_centroid - s * (r * m.source_centroid));
+  e.affine = AffineTransform(e.similarity);
+  if (!e.similarity.rotation.allFinite() || !e.similarity.translation.allFinite() ||
+      !std::isfinite(s)) {
+    return failure(method, Status::kNonFiniteInput, "the solution overflowed", d);
+  }
+  const bool reflection = r.determinant() < 0.0;
+  if (reflection) {
+    e.status = Status::kReflection;
+    e.reason =
+        "det R = -1: the O(3) optimum is a reflection (mirrored model or wrong "
+        "correspondences?); use an SO(3) method for a rotation";
+  } else if (method_group(method) == Group::kSO3 && d.cross_det_sign < 0) {
+    e.status = Status::kReflectionCorrected;
+    e.reason =
+        "det M < 0: returned the best proper rotation; the best orthogonal map would "
+        "be a reflection";
+  } else {
+    e.status = Status::kOk;
+    e.reason = "unique solution";
+  }
+  return e;
+}
+
+}  // namespace
+
+Estimate solve(Method method, const PointMoments& moments, const SolveOptions& options) {
+  return solve_impl(method, moments, nullptr, options);
+}
+
+Estimate solve(Method method, const Eigen::Ref<const Eigen::Matrix3Xd>& source,
+               const Eigen::Ref<const Eigen::Matrix3Xd>& target, const SolveOptions& options) {
+  return solve_impl(method, compute_moments(source, target), nullptr, options);
+}
+
+Estimate solve(Method method, const Eigen::Ref<const Eigen::Matrix3Xd>& source,
+               const Eigen::Ref<const Eigen::Matrix3Xd>& target,
+               const Eigen::Ref<const Eigen::VectorXd>& weights, const SolveOptions& options) {
+  return solve_impl(method, compute_moments(source, target, weights), nullptr, options);
+}
+
+Estimate solve_walker_dual_quaternion(const PointMoments& moments, const NormalPairs& normals,
+                                      const SolveOptions& options) {
+  if (normals.source.cols() != normals.target.cols() ||
+      (normals.weights.size() != 0 && normals.weights.size() != normals.source.cols())) {
+    throw Error("solve_walker_dual_quaternion: normal pairs and weights differ in length");
+  }
+  if (normals.weights.size() != 0 && (normals.weights.array() < 0.0).any()) {
+    throw Error("solve_walker_dual_quaternion: a normal weight is negative");
+  }
+  return solve_impl(Method::kWalkerDualQuaternion, moments, &normals, options);
+}
+
+}  // namespace georient

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Install the Debian packages georient needs to build and test, skipping those already present.
+# Idempotent: when everything is installed it prints nothing and touches no package list.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libceres-dev libgeographiclib-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  proj-bin
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$'; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+sudo=""
+[ "$(id -u)" -ne 0 ] && sudo="sudo"
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
