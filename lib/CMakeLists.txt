@@ -1,6 +1,7 @@
 # The georient library, in layers with one direction of dependency:
 #   core (value types, moments, closed forms) -> refine (Ceres), icp (nanoflann)
-#   core -> geodesy (GeographicLib) -> io (coordinate files, point clouds, transform files)
+#   core -> geodesy (GeographicLib: frames, coordinate files); core -> io (point clouds,
+#   atomic files, transform files, Helmert); both -> workflow (the solve/apply jobs)
 # Each layer is its own target, so a layer cannot reach up; georient::georient links them all.
 # Public headers live in include/georient/ and include no Ceres or GeographicLib header.
 
@@ -23,6 +24,10 @@ georient_module(georient_core
   PUBLIC_DEPS Eigen3::Eigen)
 
 # (further modules are added below by their owners, one call each)
+
+georient_module(georient_io
+  SOURCES src/atomic_file.cpp src/point_cloud.cpp src/transform_file.cpp src/helmert.cpp
+  PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The umbrella target users link: georient::georient.
 get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)

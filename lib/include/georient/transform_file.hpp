@@ -1,0 +1,108 @@
+// georient: the transform file written by `georient solve --transform-out` and read by
+// `georient apply`.
+//
+// Schema, version 1 (JSON, UTF-8; keys in any order; unknown keys are ignored):
+//
+//   {
+//     "georient_transform": 1,                    required; the schema version, an integer
+//     "kind": "similarity" | "rigid" | "affine",  required
+//     "convention": "fit = s*R*source + t",       required; for affine "fit = A*source + t"
+//     "scale": s,                                 similarity: required, > 0; rigid: optional, == 1
+//     "rotation": [[r00,r01,r02],[r10,..],[..]],  similarity/rigid: required, row-major,
+//                                                 orthonormal to 1e-9, det +1 unless "reflection"
+//     "reflection": false,                        optional; true allows det R = -1
+//     "linear": [[a00,a01,a02],[..],[..]],        affine: required, row-major, finite
+//     "translation": [tx, ty, tz],                required
+//     "source_frame": "local",                    required; frame of the points `apply` reads
+//     "target_frame": "utm:32N",                  required; frame of the points `apply` writes
+//     "fit_frame": "enu:47,8,400",                optional; default: target_frame
+//     "fit_origin": [x0, y0, z0],                 optional; default: none (zero)
+//     "method": "horn_quaternion",                optional; the solver that produced it
+//     "created_by": "georient 0.1.0"              optional
+//   }
+//
+// Meaning. Frames are opaque strings here ("local", "ecef", "utm:32N", "enu:47,8,400", ...; the
+// geodesy module parses them). The transform was estimated between the source points and the
+// control points expressed in the *fit frame*, which need not be the target frame: survey control
+// in UTM or ECEF is usually converted to a local ENU frame at the control centroid before the fit,
+// so that the solver works on small, centred, isotropic coordinates. `apply` therefore maps a
+// source point p in three steps:
+//
+//     f = s * R * p + t                 (affine: f = A * p + t)       the fitted map
+//     x_fit = f + fit_origin            (when fit_origin is given)    coordinates in fit_frame
+//     x_target = convert(fit_frame -> target_frame)(x_fit)            geodesy module; identity when
+//                                                                     fit_frame == target_frame
+//
+// fit_origin lets a fit made on coordinates centred at a large offset (e.g. the control centroid
+// in UTM, ~1e6 m) keep t small and exact; when the fit frame is "enu:lat,lon,h" the origin is
+// already in the frame string and fit_origin is normally absent. With fit_frame == target_frame
+// and no fit_origin, the file is simply target = s * R * source + t.
+//
+// Numbers are written in the shortest decimal form that parses back to the same double (at most
+// 17 significant digits), so write then read reproduces every value bit for bit.
+//
+// Validation on reading (each throws georient::Error naming the file and the key, e.g.
+// `t.json: key "rotation"[1][2]: expected a number, got string`; JSON syntax errors give
+// `t.json:3:17: JSON syntax error: ...`, the position where the parser stopped): missing key, wrong
+// type, non-finite number (JSON has no NaN; overflowing literals such as 1e999 are caught),
+// unsupported version, unknown kind or convention, scale <= 0, rotation not orthonormal (max |R^T R
+// - I| > 1e-9, the amount is reported), det R = -1 without "reflection": true.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "georient/transform.hpp"
+
+namespace georient {
+
+/// The version this library writes and the only one it reads.
+constexpr int kTransformFileVersion = 1;
+
+/// Which member of TransformFile holds the map.
+enum class TransformKind { kSimilarity, kRigid, kAffine };
+
+/// "similarity", "rigid", "affine".
+const char* transform_kind_name(TransformKind kind);
+
+/// Contents of a transform file; see the file comment for the meaning of every field.
+struct TransformFile {
+  TransformKind kind = TransformKind::kSimilarity;
+  /// The map for kSimilarity and kRigid (scale == 1 for kRigid): fit = s R source + t.
+  SimilarityTransform similarity;
+  /// The map for kAffine: fit = A source + t.
+  AffineTransform affine;
+  /// True allows det R = -1 (an O(3) solver's reflection); similarity/rigid only.
+  bool reflection = false;
+  std::string source_frame = "local";
+  std::string target_frame = "local";
+  /// Frame the fit was made in; empty means "same as target_frame".
+  std::string fit_frame;
+  /// Offset added after the fitted map, in fit-frame coordinates (see the file comment).
+  std::optional<Eigen::Vector3d> fit_origin;
+  std::string method;
+  std::string created_by;
+
+  /// fit_frame, or target_frame when fit_frame is empty.
+  const std::string& effective_fit_frame() const {
+    return fit_frame.empty() ? target_frame : fit_frame;
+  }
+  /// The affine map source -> fit frame including fit_origin (the first two steps of `apply`).
+  AffineTransform fit_from_source() const;
+};
+
+/// Serialises to JSON text (schema version 1). Validates first: throws georient::Error for a
+/// TransformFile that read_transform_file() would reject.
+std::string transform_file_to_json(const TransformFile& file);
+
+/// Parses and validates JSON text; `name` (usually the path) prefixes every error message.
+TransformFile parse_transform_file(std::string_view json_text, const std::string& name);
+
+/// Writes `file` atomically (AtomicOutputFile). Throws georient::Error.
+void write_transform_file(const std::string& path, const TransformFile& file);
+
+/// Reads and validates a transform file. Throws georient::Error (file, key or line:column, cause).
+TransformFile read_transform_file(const std::string& path);
+
+}  // namespace georient

@@ -1,0 +1,328 @@
+#include "georient/transform_file.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "georient/atomic_file.hpp"
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kOrthonormalTolerance = 1e-9;
+constexpr const char* kSimilarityConvention = "fit = s*R*source + t";
+constexpr const char* kAffineConvention = "fit = A*source + t";
+
+// Shortest decimal that parses back to the same double: exact round trip, <= 17 digits.
+std::string number(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string quoted(const std::string& s) { return json(s).dump(); }
+
+std::string type_name(const json& j) {
+  switch (j.type()) {
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      return "boolean";
+    case json::value_t::string:
+      return "string";
+    case json::value_t::array:
+      return "array";
+    case json::value_t::object:
+      return "object";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float:
+      return "number";
+    default:
+      return "unknown";
+  }
+}
+
+[[noreturn]] void fail(const std::string& name, const std::string& key, const std::string& cause) {
+  throw Error(name + ": key \"" + key + "\": " + cause);
+}
+
+double get_number(const json& j, const std::string& name, const std::string& key,
+                  const std::string& index = "") {
+  if (!j.is_number()) {
+    throw Error(name + ": key \"" + key + "\"" + index + ": expected a number, got " +
+                type_name(j));
+  }
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) {
+    throw Error(name + ": key \"" + key + "\"" + index + ": number is not finite");
+  }
+  return v;
+}
+
+const json& require(const json& root, const std::string& name, const std::string& key) {
+  const auto it = root.find(key);
+  if (it == root.end()) fail(name, key, "missing");
+  return *it;
+}
+
+std::string get_string(const json& root, const std::string& name, const std::string& key,
+                       bool required) {
+  const auto it = root.find(key);
+  if (it == root.end()) {
+    if (required) fail(name, key, "missing");
+    return {};
+  }
+  if (!it->is_string()) fail(name, key, "expected a string, got " + type_name(*it));
+  return it->get<std::string>();
+}
+
+Eigen::Vector3d get_vector(const json& j, const std::string& name, const std::string& key) {
+  if (!j.is_array() || j.size() != 3) {
+    fail(name, key,
+         "expected an array of 3 numbers, got " +
+             (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
+  }
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) v[i] = get_number(j[i], name, key, "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Eigen::Matrix3d get_matrix(const json& j, const std::string& name, const std::string& key) {
+  if (!j.is_array() || j.size() != 3) {
+    fail(name, key,
+         "expected 3 rows of 3 numbers (row-major), got " +
+             (j.is_array() ? "an array of " + std::to_string(j.size()) : type_name(j)));
+  }
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) {
+    const json& row = j[r];
+    if (!row.is_array() || row.size() != 3) {
+      throw Error(name + ": key \"" + key + "\"[" + std::to_string(r) +
+                  "]: expected a row of 3 numbers, got " +
+                  (row.is_array() ? "an array of " + std::to_string(row.size()) : type_name(row)));
+    }
+    for (int c = 0; c < 3; ++c) {
+      m(r, c) =
+          get_number(row[c], name, key, "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+    }
+  }
+  return m;
+}
+
+// The semantic checks shared by writer and reader.
+void validate(const TransformFile& f, const std::string& name) {
+  if (f.kind == TransformKind::kAffine) {
+    if (!f.affine.linear.allFinite()) fail(name, "linear", "number is not finite");
+    if (!f.affine.translation.allFinite()) fail(name, "translation", "number is not finite");
+    if (f.reflection) fail(name, "reflection", "only allowed for similarity or rigid");
+  } else {
+    const SimilarityTransform& s = f.similarity;
+    if (!std::isfinite(s.scale)) fail(name, "scale", "number is not finite");
+    if (!s.rotation.allFinite()) fail(name, "rotation", "number is not finite");
+    if (!s.translation.allFinite()) fail(name, "translation", "number is not finite");
+    if (!(s.scale > 0.0)) fail(name, "scale", "must be > 0, got " + number(s.scale));
+    if (f.kind == TransformKind::kRigid && s.scale != 1.0) {
+      fail(name, "scale", "a rigid transform has scale 1, got " + number(s.scale));
+    }
+    const double deviation =
+        (s.rotation.transpose() * s.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(deviation <= kOrthonormalTolerance)) {
+      fail(name, "rotation",
+           "not orthonormal: max |R^T R - I| = " + number(deviation) + " (tolerance 1e-9)");
+    }
+    if (s.rotation.determinant() < 0.0 && !f.reflection) {
+      fail(name, "rotation",
+           "det R = -1 (a reflection); the file must say \"reflection\": true to allow it");
+    }
+  }
+  if (f.fit_origin && !f.fit_origin->allFinite()) {
+    fail(name, "fit_origin", "number is not finite");
+  }
+  if (f.source_frame.empty()) fail(name, "source_frame", "empty");
+  if (f.target_frame.empty()) fail(name, "target_frame", "empty");
+}
+
+std::string vector_text(const Eigen::Vector3d& v) {
+  return "[" + number(v[0]) + ", " + number(v[1]) + ", " + number(v[2]) + "]";
+}
+
+std::string matrix_text(const Eigen::Matrix3d& m) {
+  std::string s = "[";
+  for (int r = 0; r < 3; ++r) {
+    s += (r == 0 ? "" : ",\n               ") + vector_text(m.row(r).transpose());
+  }
+  return s + "]";
+}
+
+// 1-based line and column of a byte offset, for JSON syntax errors.
+std::string line_column(std::string_view text, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+}  // namespace
+
+const char* transform_kind_name(TransformKind kind) {
+  switch (kind) {
+    case TransformKind::kSimilarity:
+      return "similarity";
+    case TransformKind::kRigid:
+      return "rigid";
+    case TransformKind::kAffine:
+      return "affine";
+  }
+  return "unknown";
+}
+
+AffineTransform TransformFile::fit_from_source() const {
+  AffineTransform map = kind == TransformKind::kAffine ? affine : AffineTransform(similarity);
+  if (fit_origin) map.translation += *fit_origin;
+  return map;
+}
+
+std::string transform_file_to_json(const TransformFile& f) {
+  validate(f, "transform_file_to_json");
+  const bool affine = f.kind == TransformKind::kAffine;
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"georient_transform\": " << kTransformFileVersion << ",\n";
+  o << "  \"kind\": " << quoted(transform_kind_name(f.kind)) << ",\n";
+  o << "  \"convention\": " << quoted(affine ? kAffineConvention : kSimilarityConvention) << ",\n";
+  if (affine) {
+    o << "  \"linear\": " << matrix_text(f.affine.linear) << ",\n";
+    o << "  \"translation\": " << vector_text(f.affine.translation) << ",\n";
+  } else {
+    o << "  \"scale\": " << number(f.similarity.scale) << ",\n";
+    o << "  \"rotation\": " << matrix_text(f.similarity.rotation) << ",\n";
+    o << "  \"translation\": " << vector_text(f.similarity.translation) << ",\n";
+    if (f.reflection) o << "  \"reflection\": true,\n";
+  }
+  o << "  \"source_frame\": " << quoted(f.source_frame) << ",\n";
+  o << "  \"target_frame\": " << quoted(f.target_frame) << ",\n";
+  o << "  \"fit_frame\": " << quoted(f.effective_fit_frame());
+  if (f.fit_origin) o << ",\n  \"fit_origin\": " << vector_text(*f.fit_origin);
+  if (!f.method.empty()) o << ",\n  \"method\": " << quoted(f.method);
+  if (!f.created_by.empty()) o << ",\n  \"created_by\": " << quoted(f.created_by);
+  o << "\n}\n";
+  return o.str();
+}
+
+TransformFile parse_transform_file(std::string_view text, const std::string& name) {
+  json root;
+  try {
+    root = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    throw Error(name + ":" + line_column(text, e.byte == 0 ? 0 : e.byte - 1) +
+                ": JSON syntax error: " + e.what());
+  } catch (const json::out_of_range& e) {
+    // Number overflow (e.g. 1e999): no position in the exception, so locate the literal.
+    const std::string what = e.what();
+    const auto open = what.find('\''), close = what.rfind('\'');
+    if (e.id == 406 && open != std::string::npos && close > open) {
+      const std::string literal = what.substr(open + 1, close - open - 1);
+      const auto at = text.find(literal);
+      throw Error(name + (at == std::string_view::npos ? "" : ":" + line_column(text, at)) +
+                  ": number " + literal + " is not a finite double");
+    }
+    throw Error(name + ": JSON error: " + what);
+  } catch (const json::exception& e) {
+    throw Error(name + ": JSON error: " + e.what());
+  }
+  if (!root.is_object()) throw Error(name + ": expected a JSON object, got " + type_name(root));
+
+  const json& version = require(root, name, "georient_transform");
+  if (!version.is_number_integer()) {
+    fail(name, "georient_transform", "expected an integer version, got " + version.dump());
+  }
+  if (version.get<long long>() != kTransformFileVersion) {
+    fail(name, "georient_transform",
+         "unsupported version " + version.dump() + " (this georient reads version " +
+             std::to_string(kTransformFileVersion) + ")");
+  }
+
+  TransformFile f;
+  const std::string kind = get_string(root, name, "kind", true);
+  if (kind == "similarity") {
+    f.kind = TransformKind::kSimilarity;
+  } else if (kind == "rigid") {
+    f.kind = TransformKind::kRigid;
+  } else if (kind == "affine") {
+    f.kind = TransformKind::kAffine;
+  } else {
+    fail(name, "kind", "unknown kind " + quoted(kind) + " (expected similarity, rigid or affine)");
+  }
+  const bool affine = f.kind == TransformKind::kAffine;
+  const std::string convention = get_string(root, name, "convention", true);
+  const char* expected = affine ? kAffineConvention : kSimilarityConvention;
+  if (convention != expected) {
+    fail(name, "convention",
+         "unknown convention " + quoted(convention) + " for kind " + kind + " (expected " +
+             quoted(expected) + ")");
+  }
+  const Eigen::Vector3d translation =
+      get_vector(require(root, name, "translation"), name, "translation");
+  if (affine) {
+    f.affine =
+        AffineTransform(get_matrix(require(root, name, "linear"), name, "linear"), translation);
+  } else {
+    double scale = 1.0;
+    if (f.kind == TransformKind::kSimilarity || root.contains("scale")) {
+      scale = get_number(require(root, name, "scale"), name, "scale");
+    }
+    f.similarity = SimilarityTransform(
+        scale, get_matrix(require(root, name, "rotation"), name, "rotation"), translation);
+  }
+  if (const auto it = root.find("reflection"); it != root.end()) {
+    if (!it->is_boolean())
+      fail(name, "reflection", "expected true or false, got " + type_name(*it));
+    f.reflection = it->get<bool>();
+  }
+  f.source_frame = get_string(root, name, "source_frame", true);
+  f.target_frame = get_string(root, name, "target_frame", true);
+  f.fit_frame = get_string(root, name, "fit_frame", false);
+  if (f.fit_frame == f.target_frame) f.fit_frame.clear();
+  if (const auto it = root.find("fit_origin"); it != root.end()) {
+    f.fit_origin = get_vector(*it, name, "fit_origin");
+  }
+  f.method = get_string(root, name, "method", false);
+  f.created_by = get_string(root, name, "created_by", false);
+  validate(f, name);
+  return f;
+}
+
+void write_transform_file(const std::string& path, const TransformFile& file) {
+  std::string text;
+  try {
+    text = transform_file_to_json(file);
+  } catch (const Error& e) {
+    throw Error(path + ": not written: " + e.what());
+  }
+  write_file_atomically(path, text);
+}
+
+TransformFile read_transform_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw Error(path + ": read error");
+  return parse_transform_file(buffer.str(), path);
+}
+
+}  // namespace georient

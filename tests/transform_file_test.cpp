@@ -1,0 +1,247 @@
+// Tests of georient/transform_file.hpp: exact round trips and every validation error.
+#include "georient/transform_file.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class TransformFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string templ = (fs::temp_directory_path() / "georient_tf_XXXXXX").string();
+    ASSERT_NE(mkdtemp(templ.data()), nullptr);
+    dir_ = templ;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  std::string dir_;
+};
+
+// A valid similarity file as text, with one key's value replaceable.
+std::string similarity_json(const std::string& key = "", const std::string& value = "") {
+  std::string rotation = "[[0, -1, 0], [1, 0, 0], [0, 0, 1]]";
+  std::string fields[][2] = {{"georient_transform", "1"},
+                             {"kind", "\"similarity\""},
+                             {"convention", "\"fit = s*R*source + t\""},
+                             {"scale", "1.5"},
+                             {"rotation", rotation},
+                             {"translation", "[1, 2, 3]"},
+                             {"source_frame", "\"local\""},
+                             {"target_frame", "\"utm:32N\""}};
+  std::string s = "{\n";
+  bool first = true;
+  bool replaced = false;
+  for (auto& f : fields) {
+    std::string v = f[1];
+    if (f[0] == key) {
+      replaced = true;
+      if (value.empty()) continue;  // drop the key
+      v = value;
+    }
+    s += (first ? "  \"" : ",\n  \"") + f[0] + "\": " + v;
+    first = false;
+  }
+  if (!replaced && !key.empty()) s += ",\n  \"" + key + "\": " + value;
+  return s + "\n}\n";
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_transform_file(text, "t.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_F(TransformFileTest, ValidFileParses) {
+  const TransformFile f = parse_transform_file(similarity_json(), "t.json");
+  EXPECT_EQ(f.kind, TransformKind::kSimilarity);
+  EXPECT_EQ(f.similarity.scale, 1.5);
+  EXPECT_EQ(f.similarity.rotation(0, 1), -1.0);  // row-major: row 0 is [0, -1, 0]
+  EXPECT_EQ(f.similarity.translation, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(f.effective_fit_frame(), "utm:32N");
+  EXPECT_FALSE(f.fit_origin.has_value());
+  // fit = s R source + t: (1,0,0) -> 1.5 * (0,1,0) + (1,2,3).
+  EXPECT_EQ(f.fit_from_source() * Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 3.5, 3));
+}
+
+TEST_F(TransformFileTest, SimilarityRoundTripIsExact) {
+  std::mt19937_64 rng(20240611);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    TransformFile f;
+    f.similarity.rotation =
+        Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    f.similarity.scale = 1.0 + 1e-3 * u(rng);
+    f.similarity.translation = Eigen::Vector3d(5e5 + 1e5 * u(rng), 5.2e6 + u(rng), 400 * u(rng));
+    f.source_frame = "local";
+    f.target_frame = "utm:32N";
+    f.fit_frame = "enu:47.1,8.2,400";
+    f.fit_origin = Eigen::Vector3d(u(rng) * 1e6, u(rng) * 1e6, u(rng));
+    f.method = "horn \"quoted\" \\ method";
+    f.created_by = "georient 0.1.0";
+    const std::string file = path("t.json");
+    write_transform_file(file, f);
+    const TransformFile g = read_transform_file(file);
+    EXPECT_EQ(g.kind, f.kind);
+    EXPECT_EQ(g.similarity.scale, f.similarity.scale) << "seed 20240611 trial " << trial;
+    EXPECT_EQ(g.similarity.rotation, f.similarity.rotation) << "trial " << trial;
+    EXPECT_EQ(g.similarity.translation, f.similarity.translation) << "trial " << trial;
+    EXPECT_EQ(*g.fit_origin, *f.fit_origin);
+    EXPECT_EQ(g.source_frame, f.source_frame);
+    EXPECT_EQ(g.target_frame, f.target_frame);
+    EXPECT_EQ(g.fit_frame, f.fit_frame);
+    EXPECT_EQ(g.method, f.method);
+    EXPECT_EQ(g.created_by, f.created_by);
+    EXPECT_FALSE(g.reflection);
+  }
+}
+
+TEST_F(TransformFileTest, AffineRigidAndReflectionRoundTrip) {
+  TransformFile a;
+  a.kind = TransformKind::kAffine;
+  a.affine.linear << 1.1, 0.1, 1e-17, -0.2, 0.9, 0.3, 0, 0, 1.0 / 3.0;
+  a.affine.translation = Eigen::Vector3d(0.1, 0.2, 0.3);
+  write_transform_file(path("a.json"), a);
+  const TransformFile a2 = read_transform_file(path("a.json"));
+  EXPECT_EQ(a2.kind, TransformKind::kAffine);
+  EXPECT_EQ(a2.affine.linear, a.affine.linear);
+  EXPECT_EQ(a2.affine.translation, a.affine.translation);
+
+  TransformFile r;
+  r.kind = TransformKind::kRigid;
+  r.similarity.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+  write_transform_file(path("r.json"), r);
+  const TransformFile r2 = read_transform_file(path("r.json"));
+  EXPECT_EQ(r2.kind, TransformKind::kRigid);
+  EXPECT_EQ(r2.similarity.rotation, r.similarity.rotation);
+  EXPECT_EQ(r2.similarity.scale, 1.0);
+
+  TransformFile m;
+  m.similarity.rotation = Eigen::Vector3d(1, 1, -1).asDiagonal();
+  EXPECT_THROW(write_transform_file(path("m.json"), m), Error);  // det -1 needs the flag
+  EXPECT_FALSE(fs::exists(path("m.json")));
+  m.reflection = true;
+  write_transform_file(path("m.json"), m);
+  EXPECT_TRUE(read_transform_file(path("m.json")).reflection);
+}
+
+TEST_F(TransformFileTest, MissingKey) {
+  EXPECT_EQ(error_of(similarity_json("rotation", "")), "t.json: key \"rotation\": missing");
+  EXPECT_EQ(error_of(similarity_json("target_frame", "")), "t.json: key \"target_frame\": missing");
+  EXPECT_EQ(error_of(similarity_json("georient_transform", "")),
+            "t.json: key \"georient_transform\": missing");
+}
+
+TEST_F(TransformFileTest, WrongType) {
+  EXPECT_EQ(error_of(similarity_json("scale", "\"1.5\"")),
+            "t.json: key \"scale\": expected a number, got string");
+  EXPECT_EQ(error_of(similarity_json("rotation", "[[0, -1, 0], [1, 0, \"0\"], [0, 0, 1]]")),
+            "t.json: key \"rotation\"[1][2]: expected a number, got string");
+  EXPECT_THAT(error_of(similarity_json("rotation", "[[0, -1, 0], [1, 0], [0, 0, 1]]")),
+              HasSubstr("key \"rotation\"[1]: expected a row of 3 numbers"));
+  EXPECT_THAT(error_of(similarity_json("translation", "[1, 2]")),
+              HasSubstr("key \"translation\": expected an array of 3 numbers"));
+  EXPECT_THAT(error_of(similarity_json("source_frame", "7")),
+              HasSubstr("key \"source_frame\": expected a string, got number"));
+  EXPECT_THAT(error_of(similarity_json("reflection", "1")),
+              HasSubstr("key \"reflection\": expected true or false"));
+}
+
+TEST_F(TransformFileTest, NonFiniteNumber) {
+  // JSON has no NaN or Infinity literal; an overflowing literal is the way to smuggle one in.
+  // `  "scale": 1e999` is line 5; the literal starts at column 12.
+  EXPECT_EQ(error_of(similarity_json("scale", "1e999")),
+            "t.json:5:12: number 1e999 is not a finite double");
+  EXPECT_THAT(error_of(similarity_json("translation", "[1, NaN, 3]")),
+              ::testing::StartsWith("t.json:7:"));
+  // Non-finite values are also refused by the writer.
+  TransformFile f;
+  f.similarity.translation.x() = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(
+      [&] { transform_file_to_json(f); },
+      ::testing::ThrowsMessage<Error>(HasSubstr("key \"translation\": number is not finite")));
+}
+
+TEST_F(TransformFileTest, RotationNotOrthonormal) {
+  // (1 + 1e-6)^2 - 1 = 2.000001e-6 (1.000001 is not exact in binary), reported with the tolerance.
+  const std::string e =
+      error_of(similarity_json("rotation", "[[0, -1, 0], [1, 0, 0], [0, 0, 1.000001]]"));
+  EXPECT_THAT(e, ::testing::StartsWith(
+                     "t.json: key \"rotation\": not orthonormal: max |R^T R - I| = 2.00000"));
+  EXPECT_THAT(e, ::testing::EndsWith("e-06 (tolerance 1e-9)"));
+  // Within the tolerance is accepted.
+  EXPECT_EQ(error_of(similarity_json("rotation", "[[0, -1, 0], [1, 0, 0], [0, 0, 1.0000000001]]")),
+            "(no error)");
+}
+
+TEST_F(TransformFileTest, ReflectionNeedsFlag) {
+  const std::string mirror = "[[0, -1, 0], [1, 0, 0], [0, 0, -1]]";
+  EXPECT_THAT(error_of(similarity_json("rotation", mirror)),
+              HasSubstr("key \"rotation\": det R = -1 (a reflection)"));
+  std::string text = similarity_json("rotation", mirror);
+  text.insert(text.find('{') + 1, "\n  \"reflection\": true,");
+  EXPECT_EQ(error_of(text), "(no error)");
+}
+
+TEST_F(TransformFileTest, ScaleMustBePositive) {
+  EXPECT_EQ(error_of(similarity_json("scale", "0")), "t.json: key \"scale\": must be > 0, got 0");
+  EXPECT_EQ(error_of(similarity_json("scale", "-2")), "t.json: key \"scale\": must be > 0, got -2");
+}
+
+TEST_F(TransformFileTest, RigidScaleMustBeOne) {
+  std::string text = similarity_json("kind", "\"rigid\"");
+  EXPECT_THAT(error_of(text), HasSubstr("key \"scale\": a rigid transform has scale 1, got 1.5"));
+}
+
+TEST_F(TransformFileTest, UnknownKindConventionVersion) {
+  EXPECT_THAT(error_of(similarity_json("kind", "\"projective\"")),
+              HasSubstr("key \"kind\": unknown kind \"projective\""));
+  EXPECT_THAT(error_of(similarity_json("convention", "\"target = s*R*(source - t)\"")),
+              HasSubstr("key \"convention\": unknown convention"));
+  EXPECT_EQ(error_of(similarity_json("georient_transform", "2")),
+            "t.json: key \"georient_transform\": unsupported version 2 (this georient reads "
+            "version 1)");
+  EXPECT_THAT(error_of(similarity_json("georient_transform", "1.0")),
+              HasSubstr("expected an integer version"));
+}
+
+TEST_F(TransformFileTest, SyntaxErrorGivesLineAndColumn) {
+  // Line 3 is `  "kind": "similarity"` with the comma removed; the parser stops at the end of the
+  // unexpected token on line 4, `  "convention"`, i.e. column 14.
+  std::string text = similarity_json();
+  const auto comma = text.find("\"similarity\",") + std::string("\"similarity\"").size();
+  text.erase(comma, 1);
+  EXPECT_THAT(error_of(text), ::testing::StartsWith("t.json:4:14: JSON syntax error:"));
+  EXPECT_THAT(error_of("{\"a\": [1, 2,]}"), ::testing::StartsWith("t.json:1:13: JSON syntax"));
+  EXPECT_THAT(error_of("[1, 2]"), HasSubstr("expected a JSON object"));
+}
+
+TEST_F(TransformFileTest, ReadMissingFileNamesPath) {
+  const std::string p = path("missing.json");
+  try {
+    read_transform_file(p);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(p));
+    EXPECT_THAT(e.what(), HasSubstr("No such file"));
+  }
+}
+
+}  // namespace
+}  // namespace georient
