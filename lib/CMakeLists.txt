@@ -19,15 +19,33 @@ function(georient_module name)
   set_property(GLOBAL APPEND PROPERTY GEORIENT_MODULES ${name})
 endfunction()
 
+configure_file(include/georient/version.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/georient/version.hpp @ONLY)
+
 georient_module(georient_core
   SOURCES src/transform.cpp src/moments.cpp src/closed_form.cpp
   PUBLIC_DEPS Eigen3::Eigen)
+target_include_directories(georient_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 
 # (further modules are added below by their owners, one call each)
 
 georient_module(georient_io
   SOURCES src/atomic_file.cpp src/point_cloud.cpp src/transform_file.cpp src/helmert.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+georient_module(georient_geodesy SOURCES src/geodesy.cpp src/coordinate_file.cpp
+  PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib)
+
+georient_module(georient_refine
+  SOURCES src/adjustment_statistics.cpp src/refine.cpp src/robust.cpp
+  PUBLIC_DEPS georient_core PRIVATE_DEPS Ceres::ceres)
+
+# The jobs behind the command line (solve, apply): top layer, above geodesy and io.
+georient_module(georient_workflow
+  SOURCES src/workflow.cpp src/report.cpp
+  PUBLIC_DEPS georient_core georient_geodesy georient_io
+  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 
 # The umbrella target users link: georient::georient.
 get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)

@@ -4,6 +4,8 @@
 // Every orthogonal method maximises <R, M> ([M] eq. 12); the translation is always
 // t = q̄ - s R p̄ ([M] eq. 4, with the scale of a similarity), except for the dual quaternion method,
 // which yields its own translation from the dual part.
+// Note: [M] eq. 6 prints q'_i = q_i - (1/s) sum_j p_j; the centroid of Q is meant (a typo, as
+// eq. 5 shows), and moments.cpp subtracts q̄ from the target points.
 #include "georient/closed_form.hpp"
 
 #include <Eigen/Eigenvalues>

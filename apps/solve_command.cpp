@@ -1,0 +1,131 @@
+// georient solve: georeference a model on surveyed control (workflow.hpp does the work).
+#include <iostream>
+#include <memory>
+
+#include "cli.hpp"
+#include "georient/atomic_file.hpp"
+#include "georient/closed_form.hpp"
+#include "georient/error.hpp"
+#include "georient/workflow.hpp"
+
+namespace georient::cli {
+namespace {
+
+struct SolveArgs {
+  std::string model, control, model_frame = "local", control_frame = "local";
+  std::string fit_frame = "auto", kind = "similarity", method, scale = "umeyama", weights = "unit";
+  std::vector<std::string> check;
+  std::string json_out, transform_out;
+  bool quiet = false;
+};
+
+void add_options(CLI::App& app, SolveArgs& a) {
+  CLI::App* s = app.add_subcommand(
+      "solve", "Georeference a model on surveyed control: transform, residuals, diagnostics.");
+  s->add_option("model", a.model, "Model (source) coordinate file: id and three coordinates")
+      ->required();
+  s->add_option("control", a.control, "Control (target) coordinate file, surveyed")->required();
+  s->add_option("--model-frame", a.model_frame, "Frame of the model file (default local)");
+  s->add_option("--control-frame", a.control_frame,
+                "Frame of the control file: local, ecef, geodetic, utm:32N, ups:N, "
+                "enu:LAT,LON,H (optionally :grs80)");
+  s->add_option("--fit-frame", a.fit_frame,
+                "auto (ENU at the control centroid for geodetic/UTM/ECEF control), enu, ecef, "
+                "or control (the control frame itself, e.g. the UTM grid)");
+  s->add_option("--kind", a.kind, "rigid, similarity (7-parameter Helmert) or affine");
+  s->add_option("--method", a.method,
+                "Closed form: " + method_list() + " (default arun_svd; affine for --kind affine)");
+  s->add_option("--scale", a.scale,
+                "Similarity scale: umeyama (least squares) or horn (symmetric)");
+  s->add_option("--weights", a.weights, "unit, or sigma (1/mean variance of the control sigmas)");
+  s->add_option("--check", a.check,
+                "Check point ids (comma separated): left out of the fit, "
+                "reported separately")
+      ->delimiter(',');
+  s->add_option("--json", a.json_out, "Write the JSON report to this file (docs/JSON_REPORT.md)");
+  s->add_option("--transform-out", a.transform_out, "Write the transform file that `apply` reads");
+  s->add_flag("--quiet", a.quiet, "Do not print the text report");
+}
+
+int run(const SolveArgs& a) {
+  SolveRequest q;
+  q.model_path = a.model;
+  q.control_path = a.control;
+  q.model_frame = frame_option(a.model_frame, "--model-frame");
+  q.control_frame = frame_option(a.control_frame, "--control-frame");
+  const auto fit = fit_frame_choice_from_name(a.fit_frame);
+  if (!fit) throw UsageError("--fit-frame: unknown value '" + a.fit_frame + "'");
+  q.fit_frame = *fit;
+  if (a.kind == "rigid") {
+    q.kind = TransformKind::kRigid;
+  } else if (a.kind == "similarity") {
+    q.kind = TransformKind::kSimilarity;
+  } else if (a.kind == "affine") {
+    q.kind = TransformKind::kAffine;
+  } else {
+    throw UsageError("--kind: unknown value '" + a.kind + "' (rigid, similarity, affine)");
+  }
+  if (!a.method.empty()) {
+    q.method = method_from_name(a.method);
+    if (!q.method)
+      throw UsageError("--method: unknown method '" + a.method + "' (" + method_list() + ")");
+  }
+  if (a.scale == "umeyama") {
+    q.scale_mode = ScaleMode::kUmeyama;
+  } else if (a.scale == "horn") {
+    q.scale_mode = ScaleMode::kHornSymmetric;
+  } else {
+    throw UsageError("--scale: unknown value '" + a.scale + "' (umeyama, horn)");
+  }
+  if (a.weights == "unit") {
+    q.weighting = Weighting::kUnit;
+  } else if (a.weights == "sigma") {
+    q.weighting = Weighting::kSigma;
+  } else {
+    throw UsageError("--weights: unknown value '" + a.weights + "' (unit, sigma)");
+  }
+  q.check_ids = split_ids(a.check);
+  // Option combinations that cannot work are usage errors (exit 2), found before any file is read.
+  if (q.kind == TransformKind::kAffine && q.method && *q.method != Method::kAffine) {
+    throw UsageError(std::string("--kind affine needs --method affine, not ") +
+                     method_name(*q.method));
+  }
+  if (q.kind != TransformKind::kAffine && q.method && *q.method == Method::kAffine) {
+    throw UsageError("--method affine gives an affine transform: use --kind affine");
+  }
+  if ((q.fit_frame == FitFrameChoice::kEnu || q.fit_frame == FitFrameChoice::kEcef) &&
+      q.control_frame.kind == FrameKind::kLocal) {
+    throw UsageError("--fit-frame " + a.fit_frame +
+                     " needs Earth-tied control (--control-frame geodetic, utm:..., ecef, enu:...),"
+                     " but the control frame is 'local'");
+  }
+
+  const SolveReport report = run_solve(q);
+  // Render everything before writing anything, so a failure leaves no partial set of outputs.
+  const std::string text = format_text_report(report);
+  const std::string json = a.json_out.empty() ? std::string() : format_json_report(report);
+  std::string transform_json;
+  if (report.ok() && !a.transform_out.empty()) {
+    transform_json = transform_file_to_json(make_transform_file(report));
+  }
+  if (!a.json_out.empty()) write_file_atomically(a.json_out, json);
+  if (!transform_json.empty()) write_file_atomically(a.transform_out, transform_json);
+  if (!a.quiet) std::cout << text;
+  if (!report.ok()) {
+    std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
+              << status_name(report.estimate.status) << ": " << report.estimate.reason
+              << (a.transform_out.empty() ? "" : "; no transform file written") << '\n';
+    return kExitUndetermined;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_solve_command(CLI::App& app) {
+  auto args = std::make_shared<SolveArgs>();
+  add_options(app, *args);
+  return [args] { return run(*args); };
+}
+
+}  // namespace georient::cli

@@ -1,0 +1,111 @@
+// georient: gross errors — RANSAC, data snooping and leave-one-out.
+//
+// Model (the convention of transform.hpp): target_i = s R source_i + t for the inliers; a
+// mislabelled control point (wrong target for a model point) is an outlier of arbitrary size.
+//
+//  * ransac(): LO-RANSAC (Chum, Matas, Kittler, "Locally optimized RANSAC", DAGM 2003) on the
+//    minimal closed form — georient::solve(method) on minimum_points(method) random
+//    correspondences (3 for the orthogonal methods). A correspondence is an inlier when
+//    |target_i - T(source_i)| <= threshold_m (metres, the same for every point). Each new best
+//    sample is locally optimised: the closed form on all its inliers, re-scored, repeated while the
+//    inlier set grows. The number of samples adapts to the inlier ratio w found so far,
+//    N = log(1 - confidence) / log(1 - w^m), bounded by max_iterations. Deterministic for a seed
+//    (std::mt19937_64). Finally refine() on the inliers (refine.hpp).
+//  * snoop(): Baarda's data snooping. Adjust, test every point with the w-test of
+//    adjustment_statistics.hpp (default per component, alpha0 = 0.001, |w| > 3.29); while the test
+//    rejects, remove the worst point and re-adjust (closed form + refine). Only one point is
+//    removed per adjustment because one blunder spreads into the residuals of the others.
+//  * leave_one_out(): each control point's residual target_i - T_(-i)(source_i) with T_(-i) the
+//    closed form fitted without point i: the prediction error of that point, as a check point.
+//
+// Failure: too few points or data that cannot determine a transform give a result with
+// usable == false and a reason. Error for caller bugs (bad options, mismatched sizes).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "georient/adjustment_statistics.hpp"
+#include "georient/closed_form.hpp"
+#include "georient/refine.hpp"
+
+namespace georient {
+
+/// Options of ransac(). Fields carry their defaults.
+struct RansacOptions {
+  Method method = Method::kArunSvd;         ///< the closed form for samples and local optimisation
+  SolveOptions solve{ScaleMode::kUmeyama};  ///< closed-form options (scale mode to match refine)
+  double threshold_m = 0.1;                 ///< inlier distance, metres (> 0)
+  double confidence = 0.999;       ///< probability of drawing one all-inlier sample, (0, 1)
+  int max_iterations = 10000;      ///< upper bound on samples
+  int min_iterations = 10;         ///< lower bound on samples
+  bool local_optimization = true;  ///< LO step on every new best sample
+  std::uint64_t seed = 42;         ///< std::mt19937_64 seed
+  bool refine_inliers = true;      ///< run refine() on the final inliers
+  RefineOptions refine;            ///< options of that refinement (model kSimilarity by default)
+};
+
+/// The result of ransac().
+struct RansacResult {
+  bool usable = false;
+  std::string reason;
+  Estimate estimate;          ///< closed form on the final inliers
+  std::vector<bool> inliers;  ///< one flag per correspondence
+  Eigen::Index num_inliers = 0;
+  int iterations = 0;           ///< samples drawn
+  int required_iterations = 0;  ///< the adaptive bound at the end
+  std::uint64_t seed = 0;
+  std::optional<RefineResult> refined;  ///< refine() on the inliers, when asked
+};
+
+/// LO-RANSAC; see the file comment. Weights and covariances of the observations are used only
+/// in the final refinement (scoring is by distance in metres).
+RansacResult ransac(const Observations& observations, const RansacOptions& options = {});
+
+/// Options of snoop(). Fields carry their defaults.
+struct SnoopOptions {
+  Method method = Method::kArunSvd;         ///< closed form that starts each adjustment
+  SolveOptions solve{ScaleMode::kUmeyama};  ///< its options (scale mode to match refine.model)
+  RefineOptions refine;   ///< model, loss must be kSquared; statistics options inside
+  int max_removals = -1;  ///< -1: until the test accepts or too few points remain
+};
+
+/// One removal of the snooping loop.
+struct SnoopRemoval {
+  Eigen::Index index = 0;  ///< column in the ORIGINAL observations
+  double w = 0.0;          ///< its test statistic (|w|max or T_i, per the configured test)
+  double critical = 0.0;   ///< the critical value it exceeded
+  Eigen::Vector3d residual = Eigen::Vector3d::Zero();  ///< its residual before removal, metres
+  double redundancy_number = 0.0;
+};
+
+/// The result of snoop().
+struct SnoopResult {
+  bool usable = false;
+  std::string reason;
+  std::vector<SnoopRemoval> removals;  ///< in order of removal
+  std::vector<bool> kept;              ///< one flag per original point
+  RefineResult final_adjustment;       ///< on the kept points (statistics always computed)
+};
+
+/// Data snooping; see the file comment.
+SnoopResult snoop(const Observations& observations, const SnoopOptions& options = {});
+
+/// One point of leave_one_out().
+struct LeaveOneOutPoint {
+  Eigen::Index index = 0;
+  bool usable = false;  ///< false: point unused, or the fit without it failed
+  std::string reason;
+  Eigen::Vector3d residual = Eigen::Vector3d::Zero();  ///< target_i - T_(-i)(source_i), metres
+  double residual_norm = 0.0;
+};
+
+/// Leave-one-out residuals with the closed form `method` (scalar weights of the observations are
+/// used; covariances are not — the closed forms take isotropic weights only).
+std::vector<LeaveOneOutPoint> leave_one_out(const Observations& observations,
+                                            Method method = Method::kArunSvd,
+                                            const SolveOptions& options = {});
+
+}  // namespace georient

@@ -1,0 +1,132 @@
+// georient: the jobs behind the command line — solve (georeference a model on surveyed control)
+// and apply (map other files with the result). The apps are thin wrappers around these.
+//
+// Solve, step by step:
+//   1. read the model (source) and control (target) coordinate files in their frames and pair
+//      the points by id; ids found in one file only are listed in the report, never dropped
+//      silently;
+//   2. choose the fit frame, a Cartesian frame for the control: by default a local east-north-up
+//      tangent frame at the control centroid for Earth-tied control (geodetic, UTM/UPS, ECEF), the
+//      control's own frame for local and ENU control; on request ECEF, or the UTM grid itself;
+//   3. model coordinates are used as read (geodetic model coordinates are first turned into ECEF);
+//   4. fit `fit = s * R * model + t` (or `A * model + t`) with a closed form, control points only:
+//      check points are left out and reported separately, as photogrammetric QA does;
+//   5. residuals v = control - fitted model, per point, in the fit frame and as (dE, dN, dU) in
+//      the local horizon of each point (for local control frames: x, y horizontal, z vertical;
+//      for a grid fit: grid easting, northing and height differences).
+//
+// Errors: unreadable or inconsistent input throws georient::Error (file, line, cause); data that
+// cannot determine the transform returns a report whose estimate is not usable (status, reason).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "georient/closed_form.hpp"
+#include "georient/coordinate_file.hpp"
+#include "georient/geodesy.hpp"
+#include "georient/transform_file.hpp"
+
+namespace georient {
+
+/// Where the fit happens; see the file comment.
+enum class FitFrameChoice {
+  kAuto,     ///< ENU at the control centroid for Earth-tied control, else the control frame
+  kEnu,      ///< ENU at the control centroid (Earth-tied control only)
+  kEcef,     ///< ECEF (Earth-tied control only); the report adds the PROJ Helmert step
+  kControl,  ///< the control frame's own coordinates (UTM: the grid, distortions and all)
+};
+
+/// "auto", "enu", "ecef", "control"; and the inverse (std::nullopt when unknown).
+const char* fit_frame_choice_name(FitFrameChoice choice);
+std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name);
+
+/// How control points are weighted in the closed form.
+enum class Weighting {
+  kUnit,   ///< every control point weight 1
+  kSigma,  ///< w = 1 / mean variance, mean variance = trace(covariance) / 3 of the control
+           ///< point's sigmas (metres); a control point without sigmas is an Error
+};
+
+/// Everything `georient solve` needs.
+struct SolveRequest {
+  std::string model_path;
+  std::string control_path;
+  Frame model_frame = Frame::local();
+  Frame control_frame = Frame::local();
+  FitFrameChoice fit_frame = FitFrameChoice::kAuto;
+  TransformKind kind = TransformKind::kSimilarity;
+  /// The closed form; std::nullopt picks arun_svd for rigid/similarity and affine for affine.
+  std::optional<Method> method;
+  /// Scale estimator for a similarity (ignored otherwise).
+  ScaleMode scale_mode = ScaleMode::kUmeyama;
+  Weighting weighting = Weighting::kUnit;
+  /// Ids left out of the fit and reported as check points; each must be in both files.
+  std::vector<std::string> check_ids;
+  SolveOptions solve_options;
+};
+
+/// One point's residual.
+struct PointResidual {
+  std::string id;
+  bool check = false;   ///< a check point (not in the fit)
+  double weight = 0.0;  ///< its weight in the fit (0 for check points)
+  int model_line = 0;   ///< line numbers in the two files
+  int control_line = 0;
+  Eigen::Vector3d model = Eigen::Vector3d::Zero();         ///< as read
+  Eigen::Vector3d control = Eigen::Vector3d::Zero();       ///< in the fit frame
+  Eigen::Vector3d fitted = Eigen::Vector3d::Zero();        ///< transformed model, fit frame
+  Eigen::Vector3d residual_fit = Eigen::Vector3d::Zero();  ///< control - fitted, fit frame
+  Eigen::Vector3d residual_enu = Eigen::Vector3d::Zero();  ///< (dE, dN, dU), see file comment
+  double horizontal() const { return residual_enu.head<2>().norm(); }
+  double norm() const { return residual_enu.norm(); }
+};
+
+/// RMS statistics of a group of residuals (unweighted, as surveyors quote them).
+struct ResidualSummary {
+  int count = 0;
+  Eigen::Vector3d rms_enu = Eigen::Vector3d::Zero();  ///< per axis dE, dN, dU
+  double rms_horizontal = 0.0;                        ///< sqrt(mean(dE^2 + dN^2))
+  double rms_vertical = 0.0;                          ///< = rms_enu(2)
+  double rms_3d = 0.0;                                ///< sqrt(mean(|v|^2))
+  std::string largest_id;                             ///< point with the largest |v|
+  double largest = 0.0;                               ///< its |v|
+};
+ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool check_points);
+
+/// The result of a solve job.
+struct SolveReport {
+  SolveRequest request;
+  Method method = Method::kArunSvd;
+  Frame fit_frame;                    ///< the Cartesian frame of the fit
+  Estimate estimate;                  ///< closed-form result with status, reason, diagnostics
+  std::vector<PointResidual> points;  ///< control points first, then check points, file order
+  ResidualSummary control_summary;
+  ResidualSummary check_summary;
+  std::vector<std::string> only_in_model;  ///< ids without a partner (listed, not used)
+  std::vector<std::string> only_in_control;
+  /// The map model -> fit frame (affine for an affine fit; else the similarity).
+  AffineTransform fit_from_model() const { return estimate.affine; }
+  bool ok() const { return estimate.ok(); }
+};
+
+/// Runs the solve job. Throws georient::Error for unreadable or inconsistent input.
+SolveReport run_solve(const SolveRequest& request);
+
+/// The transform file `apply` reads: model frame -> fit frame (-> control frame).
+TransformFile make_transform_file(const SolveReport& report);
+
+/// Human-readable report (what `georient solve` prints).
+std::string format_text_report(const SolveReport& report);
+
+/// JSON report; schema documented in docs/JSON_REPORT.md ("georient_report": 1).
+std::string format_json_report(const SolveReport& report);
+
+/// Maps `file`'s points (in transform.source_frame) into `output_frame`: the fitted map, then the
+/// fit frame -> output frame conversion through ECEF. Throws georient::Error when a frame
+/// conversion is impossible (a local fit frame to a geodetic output frame).
+Eigen::Matrix3Xd apply_transform(const TransformFile& transform, const Frame& output_frame,
+                                 const Eigen::Matrix3Xd& source_points);
+
+}  // namespace georient

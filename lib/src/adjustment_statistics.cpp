@@ -1,0 +1,419 @@
+// georient: precision and blunder statistics; see adjustment_statistics.hpp for the equations.
+#include "georient/adjustment_statistics.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kArcsecPerRadian = 180.0 / M_PI * 3600.0;
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+// Upper incomplete gamma Q(a, x) = 1 - P(a, x) by the modified Lentz continued fraction
+// (Numerical Recipes §6.2, eq. 6.2.7); converges fast for x > a + 1.
+double gamma_q_continued_fraction(double a, double x) {
+  constexpr double kTiny = 1e-300;
+  double b = x + 1.0 - a;
+  double c = 1.0 / kTiny;
+  double d = 1.0 / b;
+  double h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::fabs(delta - 1.0) < 1e-16) break;
+  }
+  // exp(-x + a log x - lgamma(a)) formed in logs: no overflow for large a or x.
+  return std::exp(-x + a * std::log(x) - std::lgamma(a)) * h;
+}
+
+// Lower P(a, x) by its series sum x^n / (a (a+1) ... (a+n)) (NR eq. 6.2.5); for x < a + 1.
+double gamma_p_series(double a, double x) {
+  double ap = a;
+  double sum = 1.0 / a;
+  double term = sum;
+  for (int n = 1; n < 100000; ++n) {
+    ap += 1.0;
+    term *= x / ap;
+    sum += term;
+    if (std::fabs(term) < std::fabs(sum) * 1e-17) break;
+  }
+  return sum * std::exp(-x + a * std::log(x) - std::lgamma(a));
+}
+
+double regularized_gamma_q(double a, double x) {
+  if (x <= 0.0) return 1.0;
+  if (x < a + 1.0) return 1.0 - gamma_p_series(a, x);
+  return gamma_q_continued_fraction(a, x);
+}
+
+// Finds x in [lo, hi] with f(x) = target for an increasing f by bisection to the last bit.
+template <typename F>
+double bisect_increasing(F f, double target, double lo, double hi) {
+  for (int i = 0; i < 2000; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;  // adjacent doubles: done
+    if (f(mid) < target) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+const char* transform_model_name(TransformModel model) {
+  switch (model) {
+    case TransformModel::kRigid:
+      return "rigid";
+    case TransformModel::kSimilarity:
+      return "similarity";
+    case TransformModel::kAffine:
+      return "affine";
+  }
+  return "unknown";
+}
+
+int parameter_count(TransformModel model) {
+  switch (model) {
+    case TransformModel::kRigid:
+      return 6;
+    case TransformModel::kSimilarity:
+      return 7;
+    case TransformModel::kAffine:
+      return 12;
+  }
+  return 0;
+}
+
+void Observations::validate() const {
+  const Eigen::Index n = source.cols();
+  if (target.cols() != n) {
+    throw Error("Observations: " + std::to_string(n) + " source points but " +
+                std::to_string(target.cols()) + " target points");
+  }
+  if (weights.size() != 0 && weights.size() != n) {
+    throw Error("Observations: " + std::to_string(weights.size()) + " weights for " +
+                std::to_string(n) + " points");
+  }
+  for (Eigen::Index i = 0; i < weights.size(); ++i) {
+    if (!(weights[i] >= 0.0) || !std::isfinite(weights[i])) {
+      throw Error("Observations: weight " + std::to_string(i) + " is negative or not finite");
+    }
+  }
+  auto check = [n](const std::vector<Eigen::Matrix3d>& covs, const char* what) {
+    if (!covs.empty() && static_cast<Eigen::Index>(covs.size()) != n) {
+      throw Error(std::string("Observations: ") + std::to_string(covs.size()) + " " + what +
+                  " covariances for " + std::to_string(n) + " points");
+    }
+    for (std::size_t i = 0; i < covs.size(); ++i) {
+      const double size = covs[i].cwiseAbs().maxCoeff();
+      if (!covs[i].allFinite() ||
+          (covs[i] - covs[i].transpose()).cwiseAbs().maxCoeff() > 1e-12 * size) {
+        throw Error(std::string("Observations: ") + what + " covariance " + std::to_string(i) +
+                    " is not finite and symmetric");
+      }
+    }
+  };
+  check(target_covariances, "target");
+  check(source_covariances, "source");
+}
+
+bool Observations::used(Eigen::Index i) const { return weights.size() == 0 || weights[i] > 0.0; }
+
+Eigen::Matrix3d Observations::residual_covariance(Eigen::Index i,
+                                                  const Eigen::Matrix3d& linear) const {
+  const double w = weights.size() == 0 ? 1.0 : weights[i];
+  Eigen::Matrix3d c = target_covariances.empty() ? Eigen::Matrix3d::Identity() / w
+                                                 : Eigen::Matrix3d(target_covariances[i] / w);
+  if (!source_covariances.empty()) c += linear * source_covariances[i] * linear.transpose();
+  return c;
+}
+
+Eigen::VectorXd Observations::reference_weights() const {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(size());
+  for (Eigen::Index i = 0; i < size(); ++i) {
+    if (!used(i)) continue;
+    w[i] = weights.size() == 0 ? 1.0 : weights[i];
+    if (!target_covariances.empty()) w[i] *= 3.0 / target_covariances[i].trace();
+  }
+  return w;
+}
+
+Observations Observations::subset(const std::vector<bool>& mask) const {
+  if (static_cast<Eigen::Index>(mask.size()) != size()) {
+    throw Error("Observations::subset: mask size does not match the points");
+  }
+  const auto count = static_cast<Eigen::Index>(std::count(mask.begin(), mask.end(), true));
+  Observations out;
+  out.source.resize(3, count);
+  out.target.resize(3, count);
+  if (weights.size() != 0) out.weights.resize(count);
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < size(); ++i) {
+    if (!mask[i]) continue;
+    out.source.col(k) = source.col(i);
+    out.target.col(k) = target.col(i);
+    if (weights.size() != 0) out.weights[k] = weights[i];
+    if (!target_covariances.empty()) out.target_covariances.push_back(target_covariances[i]);
+    if (!source_covariances.empty()) out.source_covariances.push_back(source_covariances[i]);
+    ++k;
+  }
+  return out;
+}
+
+Eigen::Vector3d weighted_centroid(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& w) {
+  // Sum offsets from the first used point, not the coordinates: no loss for UTM/ECEF magnitudes.
+  Eigen::Index first = -1;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    if (w[i] > 0.0) {
+      first = i;
+      break;
+    }
+  }
+  if (first < 0) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weight_sum = 0.0;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    if (w[i] <= 0.0) continue;
+    sum += w[i] * (points.col(i) - points.col(first));
+    weight_sum += w[i];
+  }
+  return points.col(first) + sum / weight_sum;
+}
+
+AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
+                                                   const AdjustedTransform& transform,
+                                                   const StatisticsOptions& options) {
+  obs.validate();
+  if (!(options.global_alpha > 0.0 && options.global_alpha < 1.0) ||
+      !(options.blunder_alpha > 0.0 && options.blunder_alpha < 1.0)) {
+    throw Error("StatisticsOptions: significance levels must be in (0, 1)");
+  }
+  AdjustmentStatistics st;
+  st.model = transform.model;
+  st.num_parameters = parameter_count(transform.model);
+  st.global_alpha = options.global_alpha;
+  st.blunder_test = options.blunder_test;
+  st.blunder_alpha = options.blunder_alpha;
+  const int u = st.num_parameters;
+  const bool affine = transform.model == TransformModel::kAffine;
+  const Eigen::Matrix3d linear = affine ? transform.affine.linear : transform.similarity.linear();
+  const Eigen::Vector3d t =
+      affine ? transform.affine.translation : transform.similarity.translation;
+
+  const Eigen::VectorXd ref_w = obs.reference_weights();
+  const Eigen::Vector3d p0 = weighted_centroid(obs.source, ref_w);
+  const Eigen::Vector3d q0 = weighted_centroid(obs.target, ref_w);
+  st.source_reference = p0;
+  // T0 - q0 = A p0 + t - q0: the only place the large coordinates meet; ~1e-16 of |t|.
+  const Eigen::Vector3d d = (linear * p0 + t) - q0;
+
+  if (affine) {
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        st.parameter_names.push_back("a" + std::to_string(j + 1) + std::to_string(k + 1));
+  } else {
+    st.parameter_names = {"omega_x", "omega_y", "omega_z"};
+  }
+  st.parameter_names.insert(st.parameter_names.end(), {"T0_x", "T0_y", "T0_z"});
+  if (transform.model == TransformModel::kSimilarity) st.parameter_names.push_back("log_scale");
+
+  const Eigen::Index n_all = obs.size();
+  st.points.resize(n_all);
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> whitened_design(n_all);
+  std::vector<Eigen::Vector3d> whitened_residual(n_all);
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(u, u);
+  double square_sum = 0.0;
+  double plain_square_sum = 0.0;
+  for (Eigen::Index i = 0; i < n_all; ++i) {
+    PointStatistics& ps = st.points[i];
+    ps.index = i;
+    ps.used = obs.used(i);
+    const Eigen::Vector3d pc = obs.source.col(i) - p0;
+    // v = (q - q0) - A (p - p0) - (T0 - q0): residual formed from block-sized numbers.
+    ps.residual = (obs.target.col(i) - q0) - linear * pc - d;
+    ps.residual_norm = ps.residual.norm();
+    if (!ps.used) continue;
+    ++st.num_points;
+    plain_square_sum += ps.residual.squaredNorm();
+    const Eigen::Matrix3d c = obs.residual_covariance(i, linear);
+    const Eigen::LLT<Eigen::Matrix3d> llt(c);
+    if (llt.info() != Eigen::Success) {
+      throw Error("compute_adjustment_statistics: covariance of point " + std::to_string(i) +
+                  " is not positive definite");
+    }
+    Eigen::Matrix<double, 3, Eigen::Dynamic> a(3, u);
+    const Eigen::Vector3d image = linear * pc;
+    if (affine) {
+      a.setZero();
+      for (int j = 0; j < 3; ++j) a.block<1, 3>(j, 3 * j) = pc.transpose();
+      a.block<3, 3>(0, 9).setIdentity();
+    } else {
+      a.block<3, 3>(0, 0) = -skew(image);  // d(model)/d(omega): omega x (sR p')
+      a.block<3, 3>(0, 3).setIdentity();
+      if (u == 7) a.col(6) = image;  // d(model)/d(log s)
+    }
+    whitened_design[i] = llt.matrixL().solve(a);
+    whitened_residual[i] = llt.matrixL().solve(ps.residual);
+    normal += whitened_design[i].transpose() * whitened_design[i];
+    square_sum += whitened_residual[i].squaredNorm();
+  }
+  st.num_observations = 3 * st.num_points;
+  st.redundancy = st.num_observations - u;
+  st.weighted_square_sum = square_sum;
+  st.rms_residual = st.num_points > 0 ? std::sqrt(plain_square_sum / st.num_points) : 0.0;
+  if (st.redundancy <= 0) {
+    st.reason = "no redundancy: " + std::to_string(st.num_points) + " points for " +
+                std::to_string(u) + " parameters";
+    return st;
+  }
+  // Jacobi scaling before the inversion: the columns mix radians, metres and log scale.
+  const Eigen::VectorXd diag = normal.diagonal();
+  if (!(diag.minCoeff() > 0.0)) {
+    st.reason = "normal matrix is singular (a parameter is not determined)";
+    return st;
+  }
+  const Eigen::VectorXd scaling = diag.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = scaling.asDiagonal() * normal * scaling.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
+  const double condition = eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
+  if (!(eig.eigenvalues().minCoeff() > 0.0) || !(condition < 1e14)) {
+    st.reason = "normal matrix is singular or ill-conditioned (condition " +
+                std::to_string(condition) + "): collinear or coincident control";
+    return st;
+  }
+  st.cofactor = scaling.asDiagonal() *
+                (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                 eig.eigenvectors().transpose()) *
+                scaling.asDiagonal();
+  st.cofactor = 0.5 * (st.cofactor + st.cofactor.transpose()).eval();
+  st.variance_factor = square_sum / static_cast<double>(st.redundancy);
+  st.sigma0 = std::sqrt(st.variance_factor);
+  st.covariance = st.variance_factor * st.cofactor;
+  st.parameter_sd = st.covariance.diagonal().cwiseSqrt();
+  st.parameter_sd_a_priori = st.cofactor.diagonal().cwiseSqrt();
+  const Eigen::VectorXd inv_sd = st.parameter_sd_a_priori.cwiseInverse();
+  st.correlation = inv_sd.asDiagonal() * st.cofactor * inv_sd.asDiagonal();
+
+  const auto r = static_cast<double>(st.redundancy);
+  st.chi2_lower = chi_square_quantile(0.5 * options.global_alpha, r);
+  st.chi2_upper = chi_square_quantile(1.0 - 0.5 * options.global_alpha, r);
+  st.global_test_passed = st.chi2_lower <= square_sum && square_sum <= st.chi2_upper;
+
+  // Survey-unit standard deviations and the covariance of the origin translation t = T0 - A p0.
+  Eigen::MatrixXd jt = Eigen::MatrixXd::Zero(3, u);
+  if (affine) {
+    for (int j = 0; j < 3; ++j) jt.block<1, 3>(j, 3 * j) = -p0.transpose();
+    jt.block<3, 3>(0, 9).setIdentity();
+    st.rotation_sd_arcsec.setConstant(kNaN);
+    st.scale_sd_ppm = kNaN;
+    st.translation_sd_m = st.parameter_sd.segment<3>(9);
+  } else {
+    const Eigen::Vector3d image0 = linear * p0;
+    jt.block<3, 3>(0, 0) = skew(image0);  // -d(sR p0)/d(omega)
+    jt.block<3, 3>(0, 3).setIdentity();
+    if (u == 7) jt.col(6) = -image0;
+    st.rotation_sd_arcsec = st.parameter_sd.head<3>() * kArcsecPerRadian;
+    st.translation_sd_m = st.parameter_sd.segment<3>(3);
+    st.scale_sd_ppm = u == 7 ? st.parameter_sd[6] * 1e6 : kNaN;
+  }
+  st.origin_translation_sd_m = (jt * st.covariance * jt.transpose()).diagonal().cwiseSqrt();
+
+  // Blunder tests on the whitened residual blocks.
+  st.blunder_critical = options.blunder_test == BlunderTest::kPerComponent
+                            ? normal_quantile(1.0 - 0.5 * options.blunder_alpha)
+                            : chi_square_quantile(1.0 - options.blunder_alpha, 3.0);
+  double worst = -1.0;
+  for (Eigen::Index i = 0; i < n_all; ++i) {
+    PointStatistics& ps = st.points[i];
+    if (!ps.used) continue;
+    const auto& a = whitened_design[i];
+    const Eigen::Matrix3d qvv = Eigen::Matrix3d::Identity() - a * st.cofactor * a.transpose();
+    ps.redundancy_components = qvv.diagonal();
+    ps.redundancy_number = qvv.trace();
+    const Eigen::Vector3d& v = whitened_residual[i];
+    for (int j = 0; j < 3; ++j) {
+      // A component with (almost) no redundancy is not controlled: its w is not defined.
+      ps.w[j] = qvv(j, j) > 1e-10 ? v[j] / std::sqrt(qvv(j, j)) : 0.0;
+    }
+    ps.w_max = ps.w.cwiseAbs().maxCoeff();
+    // Noise-free data (sigma0 = 0) leaves the studentised residuals at 0 rather than 0/0.
+    ps.studentized = st.sigma0 > 0.0 ? Eigen::Vector3d(ps.w / st.sigma0) : Eigen::Vector3d::Zero();
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(qvv);
+    ps.point_test = ldlt.vectorD().minCoeff() > 1e-10 ? v.dot(ldlt.solve(v)) : 0.0;
+    const double statistic =
+        options.blunder_test == BlunderTest::kPerComponent ? ps.w_max : ps.point_test;
+    ps.rejected = statistic > st.blunder_critical;
+    st.any_rejected = st.any_rejected || ps.rejected;
+    if (statistic > worst) {
+      worst = statistic;
+      st.worst_point = i;
+    }
+  }
+  st.usable = true;
+  st.reason = "ok";
+  return st;
+}
+
+double regularized_gamma_p(double a, double x) {
+  if (!(a > 0.0) || !(x >= 0.0)) throw Error("regularized_gamma_p: needs a > 0 and x >= 0");
+  if (x == 0.0) return 0.0;
+  if (std::isinf(x)) return 1.0;
+  if (x < a + 1.0) return gamma_p_series(a, x);
+  return 1.0 - gamma_q_continued_fraction(a, x);
+}
+
+double chi_square_cdf(double x, double k) {
+  if (!(k > 0.0)) throw Error("chi_square_cdf: degrees of freedom must be positive");
+  if (x <= 0.0) return 0.0;
+  return regularized_gamma_p(0.5 * k, 0.5 * x);
+}
+
+double chi_square_quantile(double p, double k) {
+  if (!(p > 0.0 && p < 1.0) || !(k > 0.0)) {
+    throw Error("chi_square_quantile: needs p in (0, 1) and k > 0");
+  }
+  double hi = std::max(1.0, k);
+  while (chi_square_cdf(hi, k) < p) hi *= 2.0;
+  if (p <= 0.5)
+    return bisect_increasing([k](double x) { return chi_square_cdf(x, k); }, p, 0.0, hi);
+  // Upper half: bisect on -Q = P - 1, computed directly, so 1 - p keeps its relative accuracy.
+  return bisect_increasing([k](double x) { return -regularized_gamma_q(0.5 * k, 0.5 * x); },
+                           -(1.0 - p), 0.0, hi);
+}
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+double normal_quantile(double p) {
+  if (!(p > 0.0 && p < 1.0)) throw Error("normal_quantile: needs p in (0, 1)");
+  if (p > 0.5) return -normal_quantile(1.0 - p);  // symmetry; the lower tail is accurate in erfc
+  double z = bisect_increasing(normal_cdf, p, -40.0, 0.0);
+  // One Newton step on the bisection result removes the last bits of the bracket error.
+  const double density = std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
+  if (density > 0.0) z -= (normal_cdf(z) - p) / density;
+  return z;
+}
+
+}  // namespace georient

@@ -1,0 +1,584 @@
+// georient: coordinate frames through GeographicLib; see geodesy.hpp for the model and ranges.
+#include "georient/geodesy.hpp"
+
+#include <GeographicLib/Constants.hpp>
+#include <GeographicLib/Geocentric.hpp>
+#include <GeographicLib/Math.hpp>
+#include <GeographicLib/PolarStereographic.hpp>
+#include <GeographicLib/TransverseMercator.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+namespace gl = GeographicLib;
+
+// UTM/UPS constants as in GeographicLib::UTMUPS (which is tied to WGS84, hence rebuilt here).
+constexpr double kUtmFalseEasting = 500e3;
+constexpr double kUtmFalseNorthingSouth = 10000e3;
+constexpr double kUpsFalseEastingNorthing = 2000e3;
+// Allowed ranges, those of UTMUPS::Reverse (100 km wider than MGRS).
+constexpr double kUtmMinEasting = 0.0, kUtmMaxEasting = 1000e3;
+constexpr double kUtmNorthMinNorthing = -9100e3, kUtmNorthMaxNorthing = 9600e3;
+constexpr double kUtmSouthMinNorthing = 900e3, kUtmSouthMaxNorthing = 19600e3;
+constexpr double kUpsNorthMin = 1200e3, kUpsNorthMax = 2800e3;
+constexpr double kUpsSouthMin = 700e3, kUpsSouthMax = 3300e3;
+
+std::string fmt_num(double v) {
+  // Shortest representation that reads back to the same double (std::to_chars guarantees it);
+  // fixed notation for readable metres (1000000, not 1e+06) unless the value is extreme.
+  char buf[400];
+  const bool fixed = std::isfinite(v) && (v == 0.0 || (std::abs(v) < 1e16 && std::abs(v) > 1e-6));
+  auto res = fixed ? std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed)
+                   : std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, res.ptr);
+}
+
+const gl::Geocentric& geocentric(Ellipsoid e) {
+  static const gl::Geocentric wgs84(gl::Constants::WGS84_a(), gl::Constants::WGS84_f());
+  static const gl::Geocentric grs80(ellipsoid_parameters(Ellipsoid::kGrs80).a,
+                                    ellipsoid_parameters(Ellipsoid::kGrs80).f);
+  return e == Ellipsoid::kWgs84 ? wgs84 : grs80;
+}
+
+const gl::TransverseMercator& utm_projection(Ellipsoid e) {
+  static const gl::TransverseMercator wgs84(gl::Constants::WGS84_a(), gl::Constants::WGS84_f(),
+                                            gl::Constants::UTM_k0());
+  static const gl::TransverseMercator grs80(ellipsoid_parameters(Ellipsoid::kGrs80).a,
+                                            ellipsoid_parameters(Ellipsoid::kGrs80).f,
+                                            gl::Constants::UTM_k0());
+  return e == Ellipsoid::kWgs84 ? wgs84 : grs80;
+}
+
+const gl::PolarStereographic& ups_projection(Ellipsoid e) {
+  static const gl::PolarStereographic wgs84(gl::Constants::WGS84_a(), gl::Constants::WGS84_f(),
+                                            gl::Constants::UPS_k0());
+  static const gl::PolarStereographic grs80(ellipsoid_parameters(Ellipsoid::kGrs80).a,
+                                            ellipsoid_parameters(Ellipsoid::kGrs80).f,
+                                            gl::Constants::UPS_k0());
+  return e == Ellipsoid::kWgs84 ? wgs84 : grs80;
+}
+
+void check_finite(const Eigen::Vector3d& v, const char* what) {
+  if (!v.allFinite()) {
+    throw Error(std::string(what) + " (" + fmt_num(v.x()) + ", " + fmt_num(v.y()) + ", " +
+                fmt_num(v.z()) + ") is not finite");
+  }
+}
+
+void check_latitude(double lat) {
+  if (!(lat >= -90.0 && lat <= 90.0)) {
+    throw Error("latitude " + fmt_num(lat) + " outside [-90, 90] degrees");
+  }
+}
+
+void check_geographic(const Frame& frame) {
+  if (frame.kind == FrameKind::kLocal) {
+    throw Error("frame 'local' has no geodetic meaning: no conversion to or from ECEF");
+  }
+}
+
+std::string hemisphere_label(const Frame& f) {
+  return f.zone == 0 ? std::string("UPS ") + (f.north ? "N" : "S")
+                     : "UTM zone " + std::to_string(f.zone) + (f.north ? "N" : "S");
+}
+
+struct Grid {
+  double x, y, gamma, k;
+};
+
+void check_grid_range(const Frame& f, double x, double y, const std::string& context) {
+  double emin, emax, nmin, nmax;
+  if (f.zone == 0) {
+    emin = nmin = f.north ? kUpsNorthMin : kUpsSouthMin;
+    emax = nmax = f.north ? kUpsNorthMax : kUpsSouthMax;
+  } else {
+    emin = kUtmMinEasting;
+    emax = kUtmMaxEasting;
+    nmin = f.north ? kUtmNorthMinNorthing : kUtmSouthMinNorthing;
+    nmax = f.north ? kUtmNorthMaxNorthing : kUtmSouthMaxNorthing;
+  }
+  auto range = [](double lo, double hi) { return "[" + fmt_num(lo) + ", " + fmt_num(hi) + "] m"; };
+  if (!(x >= emin && x <= emax)) {
+    throw Error(context + "easting " + fmt_num(x) + " m outside " + range(emin, emax) + " of " +
+                hemisphere_label(f));
+  }
+  if (!(y >= nmin && y <= nmax)) {
+    throw Error(context + "northing " + fmt_num(y) + " m outside " + range(nmin, nmax) + " of " +
+                hemisphere_label(f));
+  }
+}
+
+// Geodetic -> grid of a kUtmUps frame, with the range checks.
+Grid grid_forward(const Frame& f, double lat, double lon) {
+  check_latitude(lat);
+  if (!std::isfinite(lon)) throw Error("longitude " + fmt_num(lon) + " is not finite");
+  Grid g{};
+  const std::string context =
+      "point (lat " + fmt_num(lat) + ", lon " + fmt_num(lon) + ") too far from the zone: ";
+  if (f.zone == 0) {
+    ups_projection(f.ellipsoid).Forward(f.north, lat, lon, g.x, g.y, g.gamma, g.k);
+    g.x += kUpsFalseEastingNorthing;
+    g.y += kUpsFalseEastingNorthing;
+  } else {
+    const double lon0 = 6.0 * f.zone - 183.0;
+    // Beyond 90 degrees from the central meridian transverse Mercator folds back onto the map;
+    // such a point must not come back as a plausible in-range easting.
+    if (std::abs(gl::Math::AngDiff(lon0, lon)) > 90.0) {
+      throw Error(context + "longitude more than 90 degrees from the central meridian " +
+                  fmt_num(lon0) + " of " + hemisphere_label(f));
+    }
+    utm_projection(f.ellipsoid).Forward(lon0, lat, lon, g.x, g.y, g.gamma, g.k);
+    g.x += kUtmFalseEasting;
+    g.y += f.north ? 0.0 : kUtmFalseNorthingSouth;
+  }
+  check_grid_range(f, g.x, g.y, context);
+  return g;
+}
+
+// Grid of a kUtmUps frame -> geodetic (lat, lon, gamma, k), with the range checks.
+Grid grid_reverse(const Frame& f, double x, double y, double& lat, double& lon) {
+  if (!std::isfinite(x) || !std::isfinite(y)) {
+    throw Error("grid coordinates (" + fmt_num(x) + ", " + fmt_num(y) + ") not finite");
+  }
+  check_grid_range(f, x, y, "");
+  Grid g{x, y, 0.0, 1.0};
+  if (f.zone == 0) {
+    ups_projection(f.ellipsoid)
+        .Reverse(f.north, x - kUpsFalseEastingNorthing, y - kUpsFalseEastingNorthing, lat, lon,
+                 g.gamma, g.k);
+  } else {
+    const double lon0 = 6.0 * f.zone - 183.0;
+    utm_projection(f.ellipsoid)
+        .Reverse(lon0, x - kUtmFalseEasting, y - (f.north ? 0.0 : kUtmFalseNorthingSouth), lat, lon,
+                 g.gamma, g.k);
+  }
+  return g;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  size_t start = 0;
+  for (;;) {
+    const size_t pos = s.find(sep, start);
+    parts.push_back(s.substr(start, pos == std::string_view::npos ? pos : pos - start));
+    if (pos == std::string_view::npos) break;
+    start = pos + 1;
+  }
+  return parts;
+}
+
+// A strict decimal number: the whole token, finite.
+bool parse_double(std::string_view s, double& out) {
+  s = trim(s);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);  // from_chars rejects a leading '+'
+  if (s.empty()) return false;
+  auto res = std::from_chars(s.data(), s.data() + s.size(), out);
+  return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+}  // namespace
+
+EllipsoidParameters ellipsoid_parameters(Ellipsoid ellipsoid) {
+  switch (ellipsoid) {
+    case Ellipsoid::kWgs84:
+      return {6378137.0, 1.0 / 298.257223563};
+    case Ellipsoid::kGrs80:
+      return {6378137.0, 1.0 / 298.257222101};
+  }
+  throw Error("unknown ellipsoid");
+}
+
+std::string_view ellipsoid_name(Ellipsoid ellipsoid) {
+  return ellipsoid == Ellipsoid::kWgs84 ? "wgs84" : "grs80";
+}
+
+Frame Frame::local() { return Frame{}; }
+
+Frame Frame::ecef(Ellipsoid ellipsoid) {
+  Frame f;
+  f.kind = FrameKind::kEcef;
+  f.ellipsoid = ellipsoid;
+  return f;
+}
+
+Frame Frame::geodetic(Ellipsoid ellipsoid) {
+  Frame f;
+  f.kind = FrameKind::kGeodetic;
+  f.ellipsoid = ellipsoid;
+  return f;
+}
+
+Frame Frame::utm(int zone, bool north, Ellipsoid ellipsoid) {
+  if (zone < 1 || zone > 60) {
+    throw Error("UTM zone " + std::to_string(zone) + " outside 1..60");
+  }
+  Frame f;
+  f.kind = FrameKind::kUtmUps;
+  f.zone = zone;
+  f.north = north;
+  f.ellipsoid = ellipsoid;
+  return f;
+}
+
+Frame Frame::ups(bool north, Ellipsoid ellipsoid) {
+  Frame f;
+  f.kind = FrameKind::kUtmUps;
+  f.zone = 0;
+  f.north = north;
+  f.ellipsoid = ellipsoid;
+  return f;
+}
+
+Frame Frame::enu(double lat0_deg, double lon0_deg, double h0_m, Ellipsoid ellipsoid) {
+  const Eigen::Vector3d origin(lat0_deg, lon0_deg, h0_m);
+  check_finite(origin, "ENU origin");
+  check_latitude(lat0_deg);
+  Frame f;
+  f.kind = FrameKind::kEnu;
+  f.origin = origin;
+  f.ellipsoid = ellipsoid;
+  return f;
+}
+
+bool Frame::operator==(const Frame& other) const {
+  if (kind != other.kind) return false;
+  switch (kind) {
+    case FrameKind::kLocal:
+      return true;
+    case FrameKind::kEcef:
+    case FrameKind::kGeodetic:
+      return ellipsoid == other.ellipsoid;
+    case FrameKind::kUtmUps:
+      return ellipsoid == other.ellipsoid && zone == other.zone && north == other.north;
+    case FrameKind::kEnu:
+      return ellipsoid == other.ellipsoid && origin == other.origin;
+  }
+  return false;
+}
+
+Frame parse_frame(std::string_view spec_in) {
+  const std::string_view spec = trim(spec_in);
+  const std::string quoted = "frame '" + std::string(spec) + "': ";
+  std::vector<std::string_view> parts = split(spec, ':');
+  const std::string kind = lower(trim(parts[0]));
+
+  // The optional trailing ellipsoid.
+  Ellipsoid ellipsoid = Ellipsoid::kWgs84;
+  auto take_ellipsoid = [&](size_t required_parts) {
+    if (parts.size() == required_parts + 1) {
+      const std::string e = lower(trim(parts.back()));
+      if (e == "wgs84") {
+        ellipsoid = Ellipsoid::kWgs84;
+      } else if (e == "grs80") {
+        ellipsoid = Ellipsoid::kGrs80;
+      } else {
+        throw Error(quoted + "unknown ellipsoid '" + std::string(trim(parts.back())) +
+                    "' (expected wgs84 or grs80)");
+      }
+      parts.pop_back();
+    } else if (parts.size() > required_parts + 1) {
+      throw Error(quoted + "too many ':'-separated parts");
+    }
+    if (parts.size() != required_parts) {
+      throw Error(quoted + "missing parameters after '" + kind + "'");
+    }
+  };
+  auto hemisphere = [&](std::string_view h) {
+    const std::string hl = lower(trim(h));
+    if (hl == "n") return true;
+    if (hl == "s") return false;
+    throw Error(quoted + "hemisphere '" + std::string(trim(h)) + "' is not N or S");
+  };
+
+  if (kind == "local") {
+    if (parts.size() != 1) throw Error(quoted + "'local' takes no parameters");
+    return Frame::local();
+  }
+  if (kind == "ecef") {
+    take_ellipsoid(1);
+    return Frame::ecef(ellipsoid);
+  }
+  if (kind == "geodetic") {
+    take_ellipsoid(1);
+    return Frame::geodetic(ellipsoid);
+  }
+  if (kind == "utm") {
+    take_ellipsoid(2);
+    const std::string_view zh = trim(parts[1]);
+    if (zh.size() < 2) throw Error(quoted + "UTM zone must be a number 1..60 and N or S");
+    const std::string_view digits = zh.substr(0, zh.size() - 1);
+    int zone = 0;
+    auto res = std::from_chars(digits.data(), digits.data() + digits.size(), zone);
+    if (res.ec != std::errc() || res.ptr != digits.data() + digits.size()) {
+      throw Error(quoted + "UTM zone '" + std::string(digits) + "' is not a number");
+    }
+    if (zone < 1 || zone > 60) {
+      throw Error(quoted + "UTM zone " + std::to_string(zone) + " outside 1..60");
+    }
+    return Frame::utm(zone, hemisphere(zh.substr(zh.size() - 1)), ellipsoid);
+  }
+  if (kind == "ups") {
+    take_ellipsoid(2);
+    return Frame::ups(hemisphere(parts[1]), ellipsoid);
+  }
+  if (kind == "enu") {
+    take_ellipsoid(2);
+    const std::vector<std::string_view> values = split(parts[1], ',');
+    if (values.size() != 3) {
+      throw Error(quoted + "ENU origin must be lat,lon,h (3 numbers), got " +
+                  std::to_string(values.size()));
+    }
+    double v[3];
+    const char* names[3] = {"latitude", "longitude", "height"};
+    for (int i = 0; i < 3; ++i) {
+      if (!parse_double(values[i], v[i])) {
+        throw Error(quoted + "ENU origin " + names[i] + " '" + std::string(trim(values[i])) +
+                    "' is not a finite number");
+      }
+    }
+    if (!(v[0] >= -90.0 && v[0] <= 90.0)) {
+      throw Error(quoted + "ENU origin latitude " + fmt_num(v[0]) + " outside [-90, 90]");
+    }
+    return Frame::enu(v[0], v[1], v[2], ellipsoid);
+  }
+  throw Error(quoted + "unknown frame kind '" + std::string(trim(parts[0])) +
+              "' (expected local, ecef, geodetic, utm, ups or enu)");
+}
+
+std::string to_string(const Frame& frame) {
+  const std::string ell = ":" + std::string(ellipsoid_name(frame.ellipsoid));
+  switch (frame.kind) {
+    case FrameKind::kLocal:
+      return "local";
+    case FrameKind::kEcef:
+      return "ecef" + ell;
+    case FrameKind::kGeodetic:
+      return "geodetic" + ell;
+    case FrameKind::kUtmUps:
+      if (frame.zone == 0) return std::string("ups:") + (frame.north ? "N" : "S") + ell;
+      return "utm:" + std::to_string(frame.zone) + (frame.north ? "N" : "S") + ell;
+    case FrameKind::kEnu:
+      return "enu:" + fmt_num(frame.origin.x()) + "," + fmt_num(frame.origin.y()) + "," +
+             fmt_num(frame.origin.z()) + ell;
+  }
+  return "?";
+}
+
+bool is_geographic(const Frame& frame) { return frame.kind != FrameKind::kLocal; }
+
+Eigen::Vector3d to_ecef(const Frame& frame, const Eigen::Vector3d& c) {
+  check_geographic(frame);
+  check_finite(c, "coordinates");
+  Eigen::Vector3d x;
+  switch (frame.kind) {
+    case FrameKind::kEcef:
+      return c;
+    case FrameKind::kGeodetic:
+      check_latitude(c.x());
+      geocentric(frame.ellipsoid).Forward(c.x(), c.y(), c.z(), x.x(), x.y(), x.z());
+      return x;
+    case FrameKind::kUtmUps: {
+      double lat = 0.0, lon = 0.0;
+      grid_reverse(frame, c.x(), c.y(), lat, lon);
+      geocentric(frame.ellipsoid).Forward(lat, lon, c.z(), x.x(), x.y(), x.z());
+      return x;
+    }
+    case FrameKind::kEnu:
+      return LocalTangentFrame(frame).ecef_from_enu(c);
+    case FrameKind::kLocal:
+      break;
+  }
+  throw Error("to_ecef: unsupported frame");
+}
+
+Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& x) {
+  check_geographic(frame);
+  check_finite(x, "ECEF coordinates");
+  Eigen::Vector3d g;
+  switch (frame.kind) {
+    case FrameKind::kEcef:
+      return x;
+    case FrameKind::kGeodetic:
+      geocentric(frame.ellipsoid).Reverse(x.x(), x.y(), x.z(), g.x(), g.y(), g.z());
+      return g;
+    case FrameKind::kUtmUps: {
+      geocentric(frame.ellipsoid).Reverse(x.x(), x.y(), x.z(), g.x(), g.y(), g.z());
+      const Grid grid = grid_forward(frame, g.x(), g.y());
+      return Eigen::Vector3d(grid.x, grid.y, g.z());
+    }
+    case FrameKind::kEnu:
+      return LocalTangentFrame(frame).enu_from_ecef(x);
+    case FrameKind::kLocal:
+      break;
+  }
+  throw Error("from_ecef: unsupported frame");
+}
+
+Eigen::Matrix3Xd to_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& coords) {
+  Eigen::Matrix3Xd out(3, coords.cols());
+  if (frame.kind == FrameKind::kEnu) {  // one tangent frame for all points
+    check_finite(frame.origin, "ENU origin");
+    return LocalTangentFrame(frame).ecef_from_enu_columns(coords);
+  }
+  for (Eigen::Index i = 0; i < coords.cols(); ++i) {
+    try {
+      out.col(i) = to_ecef(frame, Eigen::Vector3d(coords.col(i)));
+    } catch (const Error& e) {
+      throw Error("point " + std::to_string(i) + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+Eigen::Matrix3Xd from_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& ecef) {
+  Eigen::Matrix3Xd out(3, ecef.cols());
+  if (frame.kind == FrameKind::kEnu) return LocalTangentFrame(frame).enu_from_ecef_columns(ecef);
+  for (Eigen::Index i = 0; i < ecef.cols(); ++i) {
+    try {
+      out.col(i) = from_ecef(frame, Eigen::Vector3d(ecef.col(i)));
+    } catch (const Error& e) {
+      throw Error("point " + std::to_string(i) + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d convert(const Frame& from, const Frame& to, const Eigen::Vector3d& coords) {
+  if (from == to) return coords;
+  return from_ecef(to, to_ecef(from, coords));
+}
+
+Eigen::Matrix3d enu_from_ecef_rotation(double lat_deg, double lon_deg) {
+  if (!std::isfinite(lon_deg)) throw Error("longitude " + fmt_num(lon_deg) + " is not finite");
+  check_latitude(lat_deg);
+  // sincosd reduces the angle in degrees exactly, so 90 degrees gives cos = 0 exactly.
+  double sphi, cphi, slam, clam;
+  gl::Math::sincosd(lat_deg, sphi, cphi);
+  gl::Math::sincosd(lon_deg, slam, clam);
+  Eigen::Matrix3d r;
+  r << -slam, clam, 0.0,                 // east
+      -sphi * clam, -sphi * slam, cphi,  // north
+      cphi * clam, cphi * slam, sphi;    // up
+  return r;
+}
+
+LocalTangentFrame::LocalTangentFrame(double lat0_deg, double lon0_deg, double h0_m,
+                                     Ellipsoid ellipsoid)
+    : origin_geodetic_(lat0_deg, lon0_deg, h0_m), ellipsoid_(ellipsoid) {
+  check_finite(origin_geodetic_, "tangent frame origin");
+  check_latitude(lat0_deg);
+  geocentric(ellipsoid).Forward(lat0_deg, lon0_deg, h0_m, origin_ecef_.x(), origin_ecef_.y(),
+                                origin_ecef_.z());
+  rotation_ = enu_from_ecef_rotation(lat0_deg, lon0_deg);
+}
+
+LocalTangentFrame::LocalTangentFrame(const Frame& enu_frame)
+    : LocalTangentFrame(enu_frame.kind == FrameKind::kEnu
+                            ? enu_frame.origin.x()
+                            : throw Error("LocalTangentFrame: frame '" + to_string(enu_frame) +
+                                          "' is not an enu frame"),
+                        enu_frame.origin.y(), enu_frame.origin.z(), enu_frame.ellipsoid) {}
+
+Frame LocalTangentFrame::frame() const {
+  return Frame::enu(origin_geodetic_.x(), origin_geodetic_.y(), origin_geodetic_.z(), ellipsoid_);
+}
+
+Eigen::Vector3d LocalTangentFrame::enu_from_ecef(const Eigen::Vector3d& ecef) const {
+  return rotation_ * (ecef - origin_ecef_);  // subtract first: block-sized numbers are rotated
+}
+
+Eigen::Vector3d LocalTangentFrame::ecef_from_enu(const Eigen::Vector3d& enu) const {
+  return origin_ecef_ + rotation_.transpose() * enu;
+}
+
+Eigen::Matrix3Xd LocalTangentFrame::enu_from_ecef_columns(const Eigen::Matrix3Xd& ecef) const {
+  return rotation_ * (ecef.colwise() - origin_ecef_);
+}
+
+Eigen::Matrix3Xd LocalTangentFrame::ecef_from_enu_columns(const Eigen::Matrix3Xd& enu) const {
+  return (rotation_.transpose() * enu).colwise() + origin_ecef_;
+}
+
+Eigen::Vector3d geodetic_centroid(const Eigen::Matrix3Xd& ecef, Ellipsoid ellipsoid) {
+  if (ecef.cols() == 0) throw Error("geodetic_centroid: no points");
+  if (!ecef.allFinite()) throw Error("geodetic_centroid: non-finite ECEF coordinates");
+  // Shift by the first point so the sum is of block-sized numbers, not 6.4e6 m ones.
+  const Eigen::Vector3d ref = ecef.col(0);
+  const Eigen::Vector3d mean = ref + (ecef.colwise() - ref).rowwise().mean();
+  Eigen::Vector3d g;
+  geocentric(ellipsoid).Reverse(mean.x(), mean.y(), mean.z(), g.x(), g.y(), g.z());
+  return g;
+}
+
+GridScale grid_scale(const Frame& frame, double lat_deg, double lon_deg) {
+  if (frame.kind != FrameKind::kUtmUps) {
+    throw Error("grid_scale: frame '" + to_string(frame) + "' is not a UTM/UPS frame");
+  }
+  const Grid g = grid_forward(frame, lat_deg, lon_deg);
+  return GridScale{g.gamma, g.k};
+}
+
+Eigen::Matrix3d ecef_jacobian(const Frame& frame, const Eigen::Vector3d& c) {
+  check_geographic(frame);
+  check_finite(c, "coordinates");
+  switch (frame.kind) {
+    case FrameKind::kEcef:
+      return Eigen::Matrix3d::Identity();
+    case FrameKind::kEnu:
+      return LocalTangentFrame(frame).rotation().transpose();
+    case FrameKind::kGeodetic: {
+      Eigen::Matrix3d ne_to_en;  // (north, east, up) -> (east, north, up)
+      ne_to_en << 0, 1, 0, 1, 0, 0, 0, 0, 1;
+      return enu_from_ecef_rotation(c.x(), c.y()).transpose() * ne_to_en;
+    }
+    case FrameKind::kUtmUps: {
+      double lat = 0.0, lon = 0.0;
+      const Grid g = grid_reverse(frame, c.x(), c.y(), lat, lon);
+      double sg, cg;
+      gl::Math::sincosd(g.gamma, sg, cg);
+      // Grid north has bearing gamma from true north: grid (dE, dN) -> true (de, dn) on the
+      // ellipsoid, divided by the point scale k; at height h a horizontal step is longer by
+      // (N + h) / N east and (M + h) / M north (N, M the prime-vertical and meridian radii).
+      const EllipsoidParameters p = ellipsoid_parameters(frame.ellipsoid);
+      const double e2 = p.f * (2.0 - p.f);
+      double sphi, cphi;
+      gl::Math::sincosd(lat, sphi, cphi);
+      const double w2 = 1.0 - e2 * sphi * sphi;
+      const double n_radius = p.a / std::sqrt(w2);
+      const double m_radius = n_radius * (1.0 - e2) / w2;
+      const double east_factor = (n_radius + c.z()) / n_radius / g.k;
+      const double north_factor = (m_radius + c.z()) / m_radius / g.k;
+      Eigen::Matrix3d m;
+      m << east_factor * cg, east_factor * sg, 0,    // de
+          -north_factor * sg, north_factor * cg, 0,  // dn
+          0, 0, 1;                                   // du = dh
+      return enu_from_ecef_rotation(lat, lon).transpose() * m;
+    }
+    case FrameKind::kLocal:
+      break;
+  }
+  throw Error("ecef_jacobian: unsupported frame");
+}
+
+}  // namespace georient

@@ -1,0 +1,418 @@
+// georient: Ceres refinement of an absolute orientation; see refine.hpp for the model.
+#include "georient/refine.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+// Whitens e by the Cholesky factor of the 3x3 covariance c (c = L L^T): returns L^-1 e, so that
+// |L^-1 e|^2 = e^T c^-1 e. Written out for a templated scalar so that automatic differentiation
+// carries the derivative of c (which depends on s and R in the errors-in-variables cost).
+template <typename T>
+void whiten_by_cholesky(const Eigen::Matrix<T, 3, 3>& c, const Eigen::Matrix<T, 3, 1>& e, T* out) {
+  using std::sqrt;
+  const T l00 = sqrt(c(0, 0));
+  const T l10 = c(1, 0) / l00;
+  const T l20 = c(2, 0) / l00;
+  const T l11 = sqrt(c(1, 1) - l10 * l10);
+  const T l21 = (c(2, 1) - l20 * l10) / l11;
+  const T l22 = sqrt(c(2, 2) - l20 * l20 - l21 * l21);
+  out[0] = e(0) / l00;  // forward substitution L y = e
+  out[1] = (e(1) - l10 * out[0]) / l11;
+  out[2] = (e(2) - l20 * out[0] - l21 * out[1]) / l22;
+}
+
+// Residual of one control point for the rigid and similarity models.
+//
+// With the shifted coordinates p' = D (source - p0) and q' = target - q0 (refine.hpp), where
+// D = I for a proper start and D = diag(1, 1, -1) inside a reflection, the model is
+//
+//     q' = s Q p' + d,     s = exp(log_s),  Q the unit quaternion's rotation,  R = Q D,
+//
+// and the error e = q' - s Q p' - d has the a-priori covariance C (m^2). Ceres minimises 1/2 |r|^2,
+// so r must be whitened: with C = L L^T (Cholesky), r = L^-1 e gives |r|^2 = e^T C^-1 e, the
+// Mahalanobis norm of the error, i.e. r is the error scaled by the square root of the information
+// matrix C^-1 = L^-T L^-1 (the same weighting as the pose_graph_3d example's sqrt_information).
+//
+// Plain weighting: C = Sigma_target (or I / w) is fixed and L^-1 is precomputed.
+// Errors in variables: C = Sigma_target + s^2 Q Sigma' Q^T with Sigma' = D Sigma_source D, the
+// covariance of e when the model point is also observed with error (first order, exact because the
+// model is linear in the true model point); L is formed from the parameters on every evaluation.
+class SimilarityResidual {
+ public:
+  SimilarityResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+                     const Eigen::Matrix3d& sqrt_information)
+      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
+  SimilarityResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+                     const Eigen::Matrix3d& target_covariance,
+                     const Eigen::Matrix3d& source_covariance)
+      : p_(source_shifted),
+        q_(target_shifted),
+        errors_in_variables_(true),
+        target_covariance_(target_covariance),
+        source_covariance_(source_covariance) {}
+
+  template <typename T>
+  bool operator()(const T* quaternion, const T* shift, const T* log_scale, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(quaternion);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> d(shift);
+    const T s = exp(log_scale[0]);
+    const Eigen::Matrix<T, 3, 1> e = q_.cast<T>() - s * (q * p_.cast<T>()) - d;
+    if (!errors_in_variables_) {
+      Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+      r = sqrt_information_.cast<T>() * e;
+      return true;
+    }
+    const Eigen::Matrix<T, 3, 3> r = q.toRotationMatrix();
+    const Eigen::Matrix<T, 3, 3> c =
+        target_covariance_.cast<T>() + (s * s) * (r * source_covariance_.cast<T>() * r.transpose());
+    whiten_by_cholesky(c, e, residual);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                     const Eigen::Matrix3d& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<SimilarityResidual, 3, 4, 3, 1>(
+        new SimilarityResidual(p, q, sqrt_information));
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                     const Eigen::Matrix3d& target_covariance,
+                                     const Eigen::Matrix3d& source_covariance) {
+    return new ceres::AutoDiffCostFunction<SimilarityResidual, 3, 4, 3, 1>(
+        new SimilarityResidual(p, q, target_covariance, source_covariance));
+  }
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+
+ private:
+  Eigen::Vector3d p_;
+  Eigen::Vector3d q_;
+  bool errors_in_variables_ = false;
+  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
+};
+
+// Residual of one control point for the affine model: with p' = source - p0, q' = target - q0,
+//
+//     e = q' - A p' - d,     A row-major in a[9],
+//
+// whitened exactly as in SimilarityResidual: r = L^-1 e with L L^T = C, and for errors in
+// variables C = Sigma_target + A Sigma_source A^T from the current A.
+class AffineResidual {
+ public:
+  AffineResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+                 const Eigen::Matrix3d& sqrt_information)
+      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
+  AffineResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+                 const Eigen::Matrix3d& target_covariance, const Eigen::Matrix3d& source_covariance)
+      : p_(source_shifted),
+        q_(target_shifted),
+        errors_in_variables_(true),
+        target_covariance_(target_covariance),
+        source_covariance_(source_covariance) {}
+
+  template <typename T>
+  bool operator()(const T* linear, const T* shift, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> a(linear);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> d(shift);
+    const Eigen::Matrix<T, 3, 1> e = q_.cast<T>() - a * p_.cast<T>() - d;
+    if (!errors_in_variables_) {
+      Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+      r = sqrt_information_.cast<T>() * e;
+      return true;
+    }
+    const Eigen::Matrix<T, 3, 3> c =
+        target_covariance_.cast<T>() + a * source_covariance_.cast<T>() * a.transpose();
+    whiten_by_cholesky(c, e, residual);
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                     const Eigen::Matrix3d& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<AffineResidual, 3, 9, 3>(
+        new AffineResidual(p, q, sqrt_information));
+  }
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                     const Eigen::Matrix3d& target_covariance,
+                                     const Eigen::Matrix3d& source_covariance) {
+    return new ceres::AutoDiffCostFunction<AffineResidual, 3, 9, 3>(
+        new AffineResidual(p, q, target_covariance, source_covariance));
+  }
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+
+ private:
+  Eigen::Vector3d p_;
+  Eigen::Vector3d q_;
+  bool errors_in_variables_ = false;
+  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
+};
+
+// Cost, gradient max-norm and the scale-free relative gradient at the current parameter values.
+struct Evaluation {
+  double cost = 0.0;
+  double gradient_max_norm = 0.0;
+  double relative_gradient = 0.0;
+};
+
+Evaluation evaluate(ceres::Problem& problem) {
+  Evaluation ev;
+  std::vector<double> residuals;
+  std::vector<double> gradient;
+  ceres::CRSMatrix jacobian;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &ev.cost, &residuals, &gradient, &jacobian);
+  std::vector<double> column_sq(jacobian.num_cols, 0.0);
+  for (std::size_t k = 0; k < jacobian.values.size(); ++k) {
+    column_sq[jacobian.cols[k]] += jacobian.values[k] * jacobian.values[k];
+  }
+  double residual_sq = 0.0;
+  for (double r : residuals) residual_sq += r * r;
+  const double residual_norm = std::sqrt(residual_sq);
+  for (std::size_t j = 0; j < gradient.size(); ++j) {
+    ev.gradient_max_norm = std::max(ev.gradient_max_norm, std::fabs(gradient[j]));
+    const double scale = std::sqrt(column_sq[j]) * residual_norm;
+    // A zero column is a constant parameter (the scale of the rigid model): nothing to certify.
+    if (scale > 0.0) {
+      ev.relative_gradient = std::max(ev.relative_gradient, std::fabs(gradient[j]) / scale);
+    }
+  }
+  return ev;
+}
+
+ceres::LossFunction* make_loss(const RobustLoss& loss, double point_sigma) {
+  // The loss acts on the whitened residual (units of the point's sigma): convert the metre scale.
+  const double a = loss.scale_m / point_sigma;
+  switch (loss.type) {
+    case LossType::kSquared:
+      return nullptr;
+    case LossType::kHuber:
+      return new ceres::HuberLoss(a);
+    case LossType::kCauchy:
+      return new ceres::CauchyLoss(a);
+  }
+  return nullptr;
+}
+
+// The shared body of both refine() overloads. `linear`/`translation` is the start; for kRigid and
+// kSimilarity, `linear` = s R with R orthogonal.
+RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_linear,
+                         const Eigen::Vector3d& start_translation, const RefineOptions& options) {
+  obs.validate();
+  if (options.max_iterations < 0) throw Error("RefineOptions: max_iterations must be >= 0");
+  if (options.loss.type != LossType::kSquared && !(options.loss.scale_m > 0.0)) {
+    throw Error("RefineOptions: the robust loss scale must be positive (metres)");
+  }
+  RefineResult result;
+  result.transform.model = options.model;
+  const Eigen::Index n = obs.size();
+  result.residuals = Eigen::Matrix3Xd::Zero(3, n);
+
+  const bool affine = options.model == TransformModel::kAffine;
+  const int min_points = affine ? 4 : 3;
+  Eigen::Index num_used = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!obs.used(i)) continue;
+    ++num_used;
+    if (!obs.source.col(i).allFinite() || !obs.target.col(i).allFinite()) {
+      result.reason = "point " + std::to_string(i) + " has a non-finite coordinate";
+      return result;
+    }
+  }
+  if (num_used < min_points) {
+    result.reason = "too few points: " + std::to_string(num_used) + " used, " +
+                    std::to_string(min_points) + " needed";
+    return result;
+  }
+  if (!start_linear.allFinite() || !start_translation.allFinite()) {
+    result.reason = "the start transform is not finite";
+    return result;
+  }
+
+  // Gauge/shift: solve for q - q0 = s R (p - p0) + d with p0, q0 the weighted centroids.
+  const Eigen::VectorXd ref_w = obs.reference_weights();
+  const Eigen::Vector3d p0 = weighted_centroid(obs.source, ref_w);
+  const Eigen::Vector3d q0 = weighted_centroid(obs.target, ref_w);
+  result.source_reference = p0;
+  result.target_reference = q0;
+
+  // Parameter blocks (the Problem keeps pointers to them).
+  double quaternion[4] = {0.0, 0.0, 0.0, 1.0};  // Eigen order x, y, z, w
+  double log_scale = 0.0;
+  double linear[9];
+  double shift[3];
+  Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d d0 = (start_linear * p0 + start_translation) - q0;
+  Eigen::Map<Eigen::Vector3d>{shift} = d0;
+  double start_scale = 1.0;
+  if (affine) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>{linear} = start_linear;
+  } else {
+    // start_linear = s R with R orthogonal: s = |det|^(1/3); project R onto O(3) by SVD to remove
+    // the rounding of the start (the quaternion needs an exact rotation).
+    start_scale = std::cbrt(std::fabs(start_linear.determinant()));
+    if (!(start_scale > 0.0) || !std::isfinite(start_scale)) {
+      result.reason = "the start has a singular linear part";
+      return result;
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(start_linear,
+                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+    if (r.determinant() < 0.0) {
+      // A reflection (O(3) start): refine R = Q D within det = -1, D = diag(1, 1, -1).
+      result.reflection = true;
+      flip(2, 2) = -1.0;
+      r = r * flip;  // Q = R D
+    }
+    const Eigen::Quaterniond quat(r);
+    Eigen::Map<Eigen::Vector4d>{quaternion} = quat.normalized().coeffs();
+    log_scale = std::log(start_scale);
+  }
+
+  ceres::Problem problem;
+  const bool eiv = !obs.source_covariances.empty();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!obs.used(i)) continue;
+    const Eigen::Vector3d p = flip * (obs.source.col(i) - p0);
+    const Eigen::Vector3d q = obs.target.col(i) - q0;
+    const Eigen::Matrix3d target_cov = obs.residual_covariance(i, Eigen::Matrix3d::Zero());
+    const Eigen::LLT<Eigen::Matrix3d> llt(target_cov);
+    if (llt.info() != Eigen::Success && !eiv) {
+      throw Error("refine: covariance of point " + std::to_string(i) + " is not positive definite");
+    }
+    const double point_sigma = std::sqrt(obs.residual_covariance(i, start_linear).trace() / 3.0);
+    ceres::CostFunction* cost = nullptr;
+    if (eiv) {
+      const Eigen::Matrix3d source_cov = flip * obs.source_covariances[i] * flip;
+      cost = affine ? AffineResidual::Create(p, q, target_cov, source_cov)
+                    : SimilarityResidual::Create(p, q, target_cov, source_cov);
+    } else {
+      // sqrt information L^-1 (lower triangular): |L^-1 e|^2 = e^T C^-1 e.
+      const Eigen::Matrix3d sqrt_information = llt.matrixL().solve(Eigen::Matrix3d::Identity());
+      cost = affine ? AffineResidual::Create(p, q, sqrt_information)
+                    : SimilarityResidual::Create(p, q, sqrt_information);
+    }
+    ceres::LossFunction* loss = make_loss(options.loss, point_sigma);
+    if (affine) {
+      problem.AddResidualBlock(cost, loss, linear, shift);
+    } else {
+      problem.AddResidualBlock(cost, loss, quaternion, shift, &log_scale);
+    }
+  }
+  if (!affine) {
+    problem.SetManifold(quaternion, new ceres::EigenQuaternionManifold);
+    // The rigid model holds the scale at the start's value (1 for every kFixed closed form).
+    if (options.model == TransformModel::kRigid) problem.SetParameterBlockConstant(&log_scale);
+  }
+
+  const Evaluation initial = evaluate(problem);
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  const Evaluation final_eval = evaluate(problem);
+  OptimalityCertificate& cert = result.certificate;
+  cert.initial_cost = initial.cost;
+  cert.final_cost = final_eval.cost;
+  cert.relative_cost_decrease =
+      initial.cost > 0.0 ? (initial.cost - final_eval.cost) / initial.cost : 0.0;
+  cert.initial_gradient_max_norm = initial.gradient_max_norm;
+  cert.final_gradient_max_norm = final_eval.gradient_max_norm;
+  cert.initial_relative_gradient = initial.relative_gradient;
+  cert.final_relative_gradient = final_eval.relative_gradient;
+  cert.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  cert.termination = ceres::TerminationTypeToString(summary.termination_type);
+  cert.solver_message = summary.message;
+
+  if (!summary.IsSolutionUsable()) {
+    result.reason = "Ceres: " + summary.message;
+    return result;
+  }
+
+  // Map back to target = s R source + t: t = q0 + d - s R p0.
+  const Eigen::Vector3d d = Eigen::Map<const Eigen::Vector3d>(shift);
+  AdjustedTransform& tr = result.transform;
+  if (affine) {
+    const Eigen::Matrix3d a =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(linear);
+    tr.affine = AffineTransform(a, q0 + d - a * p0);
+  } else {
+    const Eigen::Quaterniond quat = Eigen::Map<const Eigen::Quaterniond>(quaternion).normalized();
+    const Eigen::Matrix3d r = quat.toRotationMatrix() * flip;
+    const double s = std::exp(log_scale);
+    tr.similarity = SimilarityTransform(s, r, q0 + d - s * (r * p0));
+    tr.affine = AffineTransform(tr.similarity);
+  }
+  const Eigen::Matrix3d a = tr.affine.linear;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    // Residual from block-sized numbers: (q - q0) - A (p - p0) - d.
+    result.residuals.col(i) = (obs.target.col(i) - q0) - a * (obs.source.col(i) - p0) - d;
+  }
+  result.usable = true;
+  result.reason = std::string("refined (") + transform_model_name(options.model) +
+                  (result.reflection ? ", within reflections det R = -1" : "") +
+                  (eiv ? ", errors in variables" : "") + "): " + cert.termination;
+  if (options.compute_statistics) {
+    result.statistics = compute_adjustment_statistics(obs, tr, options.statistics);
+  }
+  return result;
+}
+
+}  // namespace
+
+TransformModel model_for(Method method, ScaleMode scale) {
+  if (method_group(method) == Group::kGL3) return TransformModel::kAffine;
+  return scale == ScaleMode::kFixed ? TransformModel::kRigid : TransformModel::kSimilarity;
+}
+
+RefineResult refine(const Observations& observations, const Estimate& start,
+                    const RefineOptions& options) {
+  if (!start.ok()) {
+    throw Error(std::string("refine: the start estimate is not usable (") +
+                status_name(start.status) + ": " + start.reason + ")");
+  }
+  if (options.model == TransformModel::kAffine || method_group(start.method) == Group::kGL3) {
+    // An affine start for a rigid/similarity model is projected inside refine_impl (SVD,
+    // |det|^1/3).
+    return refine_impl(observations, start.affine.linear, start.affine.translation, options);
+  }
+  return refine_impl(observations, start.similarity.linear(), start.similarity.translation,
+                     options);
+}
+
+RefineResult refine(const Observations& observations, const SimilarityTransform& start,
+                    const RefineOptions& options) {
+  return refine_impl(observations, start.linear(), start.translation, options);
+}
+
+RefineResult refine(const Observations& observations, const AffineTransform& start,
+                    const RefineOptions& options) {
+  if (options.model != TransformModel::kAffine) {
+    throw Error("refine: an AffineTransform start needs options.model == kAffine");
+  }
+  return refine_impl(observations, start.linear, start.translation, options);
+}
+
+}  // namespace georient

@@ -1,0 +1,332 @@
+// Tests of georient/coordinate_file.hpp: every accepted format variant, and malformed inputs
+// each checked for the exact "name:line: cause" of the message.
+//
+// DMS reference values are exact arithmetic: 47°22'14.5" = 47 + 22/60 + 14.5/3600 degrees.
+#include "georient/coordinate_file.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "georient/error.hpp"
+
+namespace georient {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+CoordinateFile read(const std::string& text, const Frame& frame = Frame::local(),
+                    const std::string& name = "pts.csv") {
+  std::istringstream in(text);
+  return read_coordinates(in, name, frame);
+}
+
+// The message of the georient::Error that reading `text` throws ("" if none is thrown).
+std::string read_error(const std::string& text, const Frame& frame = Frame::local()) {
+  try {
+    read(text, frame);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expect_coords(const CoordinateRecord& r, const std::string& id, double a, double b, double c,
+                   int line) {
+  EXPECT_EQ(r.id, id);
+  EXPECT_EQ(r.coords, Eigen::Vector3d(a, b, c)) << r.coords.transpose();
+  EXPECT_EQ(r.line, line);
+}
+
+TEST(CoordinateFileTest, WhitespaceCommaSemicolonTabAreDetected) {
+  const std::string bodies[4][2] = {{"P1 1.5 2.5 3.5\nP2\t4  5 6\n", " "},
+                                    {"P1,1.5,2.5,3.5\nP2, 4 ,5,6\n", ","},
+                                    {"P1;1.5;2.5;3.5\nP2;4;5;6\n", ";"},
+                                    {"P1\t1.5\t2.5\t3.5\nP2\t4\t5 \t6\n", "\t"}};
+  for (const auto& b : bodies) {
+    const CoordinateFile f = read(b[0]);
+    EXPECT_EQ(f.delimiter, b[1][0]);
+    ASSERT_EQ(f.records.size(), 2u);
+    expect_coords(f.records[0], "P1", 1.5, 2.5, 3.5, 1);
+    expect_coords(f.records[1], "P2", 4, 5, 6, 2);
+    EXPECT_FALSE(f.has_header);
+    EXPECT_EQ(f.sigma_layout, SigmaLayout::kNone);
+    EXPECT_FALSE(f.records[0].covariance.has_value());
+  }
+}
+
+TEST(CoordinateFileTest, CommentsBlankLinesCrlfAndBom) {
+  const CoordinateFile f = read(
+      "\xEF\xBB\xBF# control points, survey 2024\r\n"
+      "\r\n"
+      "   \t\n"
+      "A,100.25,200.5,300.75 # trailing comment\r\n"
+      "# another\n"
+      "B,1,2,3\r\n");
+  ASSERT_EQ(f.records.size(), 2u);
+  expect_coords(f.records[0], "A", 100.25, 200.5, 300.75, 4);
+  expect_coords(f.records[1], "B", 1, 2, 3, 6);
+}
+
+TEST(CoordinateFileTest, BomDirectlyBeforeData) {
+  const CoordinateFile f = read("\xEF\xBB\xBFP1 1 2 3\n");
+  ASSERT_EQ(f.records.size(), 1u);
+  EXPECT_EQ(f.records[0].id, "P1");
+}
+
+TEST(CoordinateFileTest, QuotedFieldsWithDelimitersAndEscapes) {
+  const CoordinateFile f = read(
+      "\"pt, north #1\",1,2,3\n"
+      "\"say \"\"hi\"\"\" , 4,5,6\n");
+  ASSERT_EQ(f.records.size(), 2u);
+  EXPECT_EQ(f.records[0].id, "pt, north #1");
+  EXPECT_EQ(f.records[1].id, "say \"hi\"");
+  const CoordinateFile w = read("\"Gipfel Süd\" 7 8 9\n");
+  EXPECT_EQ(w.records[0].id, "Gipfel Süd");
+  EXPECT_EQ(w.records[0].coords, Eigen::Vector3d(7, 8, 9));
+}
+
+TEST(CoordinateFileTest, SigmaColumnsPositional) {
+  const CoordinateFile iso = read("P1 10 20 30 0.02\n");
+  EXPECT_EQ(iso.sigma_layout, SigmaLayout::kIsotropic);
+  ASSERT_TRUE(iso.records[0].covariance.has_value());
+  EXPECT_EQ(*iso.records[0].covariance, Eigen::Matrix3d::Identity() * (0.02 * 0.02));
+
+  const CoordinateFile axis = read("P1 10 20 30 0.01 0.02 0.05\n");
+  EXPECT_EQ(axis.sigma_layout, SigmaLayout::kPerAxis);
+  EXPECT_EQ(*axis.records[0].covariance,
+            Eigen::Vector3d(0.01 * 0.01, 0.02 * 0.02, 0.05 * 0.05).asDiagonal().toDenseMatrix());
+
+  const CoordinateFile full = read("P1 10 20 30 0.01 0.02 0.05 0.5 -0.25 0.1\n");
+  EXPECT_EQ(full.sigma_layout, SigmaLayout::kFull);
+  Eigen::Matrix3d want;
+  want << 1e-4, 0.5 * 0.01 * 0.02, -0.25 * 0.01 * 0.05,  //
+      0.5 * 0.01 * 0.02, 4e-4, 0.1 * 0.02 * 0.05,        //
+      -0.25 * 0.01 * 0.05, 0.1 * 0.02 * 0.05, 25e-4;
+  EXPECT_LT((*full.records[0].covariance - want).cwiseAbs().maxCoeff(), 1e-18);
+}
+
+TEST(CoordinateFileTest, HeaderInAnyOrderCaseInsensitive) {
+  const CoordinateFile f = read(
+      "Z;Name;X;Y\n"
+      "3;P1;1;2\n",
+      Frame::ecef());
+  EXPECT_TRUE(f.has_header);
+  expect_coords(f.records[0], "P1", 1, 2, 3, 2);
+
+  const CoordinateFile utm = read(
+      "northing,easting,pt,ellh,SN,se,su,ren,reu,rnu\n"
+      "5246464.3,464976.4,A,420,0.02,0.01,0.05,0.5,0,0\n",
+      Frame::utm(32, true));
+  EXPECT_EQ(utm.sigma_layout, SigmaLayout::kFull);
+  expect_coords(utm.records[0], "A", 464976.4, 5246464.3, 420, 2);
+  const Eigen::Matrix3d& c = *utm.records[0].covariance;
+  EXPECT_DOUBLE_EQ(c(0, 0), 0.01 * 0.01);  // se -> E
+  EXPECT_DOUBLE_EQ(c(1, 1), 0.02 * 0.02);  // sn -> N
+  EXPECT_DOUBLE_EQ(c(0, 1), 0.5 * 0.01 * 0.02);
+
+  const CoordinateFile enu = read("id up east north sigma\nQ 3 1 2 0.1\n", Frame::enu(47, 8, 0));
+  expect_coords(enu.records[0], "Q", 1, 2, 3, 2);
+  EXPECT_EQ(enu.sigma_layout, SigmaLayout::kIsotropic);
+
+  const CoordinateFile local =
+      read("point\tsigma_z\tz\tsigma_x\tx\tsigma_y\ty\nM1\t3\t30\t1\t10\t2\t20\n");
+  expect_coords(local.records[0], "M1", 10, 20, 30, 2);
+  EXPECT_EQ(local.records[0].covariance->diagonal(), Eigen::Vector3d(1, 4, 9));
+}
+
+TEST(CoordinateFileTest, GeodeticDecimalAndDmsInCanonicalOrder) {
+  const Frame g = Frame::geodetic();
+  const CoordinateFile f = read(
+      "id,lon,lat,h,slat,slon,sh\n"
+      "A,8d32m10.2sE,47°22'14.5\"N,420.5,0.01,0.02,0.03\n"
+      "B,-8:32:10.2,-47:22:14.5,0,0.01,0.02,0.03\n"
+      "C,8.5W,47d22'14.5\"S,1,0.01,0.02,0.03\n"
+      "D,8.25,47.5,2,0.01,0.02,0.03\n",
+      g);
+  const double lat = 47 + 22 / 60.0 + 14.5 / 3600.0;
+  const double lon = 8 + 32 / 60.0 + 10.2 / 3600.0;
+  ASSERT_EQ(f.records.size(), 4u);
+  EXPECT_NEAR(f.records[0].coords.x(), lat, 1e-12);
+  EXPECT_NEAR(f.records[0].coords.y(), lon, 1e-12);
+  EXPECT_EQ(f.records[0].coords.z(), 420.5);
+  EXPECT_NEAR(f.records[1].coords.x(), -lat, 1e-12);
+  EXPECT_NEAR(f.records[1].coords.y(), -lon, 1e-12);
+  EXPECT_NEAR(f.records[2].coords.x(), -lat, 1e-12);
+  EXPECT_EQ(f.records[2].coords.y(), -8.5);
+  EXPECT_EQ(f.records[3].coords, Eigen::Vector3d(47.5, 8.25, 2));
+  // Geodetic sigmas: metres along (north, east, up) = the (lat, lon, h) order.
+  EXPECT_EQ(f.records[0].covariance->diagonal(), Eigen::Vector3d(1e-4, 4e-4, 9e-4));
+
+  const CoordinateFile pos = read("P 47:30 8:15 100\n", g);
+  EXPECT_EQ(pos.records[0].coords, Eigen::Vector3d(47.5, 8.25, 100));
+  EXPECT_FALSE(pos.has_header);
+}
+
+TEST(CoordinateFileTest, ReadsFromDiskAndReportsOpenFailure) {
+  const std::string path = ::testing::TempDir() + "georient_coordinate_file_test.txt";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "id x y z\nP1 1 2 3\nP2 4 5 6\n";
+  }
+  const CoordinateFile f = read_coordinate_file(path, Frame::local());
+  EXPECT_EQ(f.path, path);
+  EXPECT_EQ(f.records.size(), 2u);
+  EXPECT_EQ(f.coordinates().col(1), Eigen::Vector3d(4, 5, 6));
+  ASSERT_NE(f.find("P2"), nullptr);
+  EXPECT_EQ(f.find("P2")->line, 3);
+  EXPECT_EQ(f.find("P3"), nullptr);
+  std::remove(path.c_str());
+  try {
+    read_coordinate_file(path, Frame::local());
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open: No such file or directory");
+  }
+}
+
+// Each malformed input with the exact message it must produce.
+struct BadCase {
+  const char* what;
+  std::string text;
+  std::string message;
+  Frame frame = Frame::local();
+};
+
+TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
+  const Frame g = Frame::geodetic();
+  const std::vector<BadCase> cases = {
+      {"empty file", "", "pts.csv: empty file, no data records"},
+      {"comments only", "# nothing\n\n", "pts.csv: no data records (only blank or comment lines)"},
+      {"header only", "# c\nid,x,y,z\n", "pts.csv:2: header only, no data records"},
+      {"not a number", "P1,1,2,3\nP2,1,12.5x,3\n", "pts.csv:2: column 3 (\"12.5x\"): not a number"},
+      {"nan", "P1 nan 2 3\n", "pts.csv:1: column 2 (\"nan\"): not a finite number"},
+      {"inf", "P1 1 -inf 3\n", "pts.csv:1: column 3 (\"-inf\"): not a finite number"},
+      {"overflow", "P1 1 2 1e400\n",
+       "pts.csv:1: column 4 (\"1e400\"): out of the range of a double"},
+      {"decimal comma", "P1;1,5;2;3\n", "pts.csv:1: column 2 (\"1,5\"): not a number"},
+      {"empty field", "P1,1,,3\n", "pts.csv:1: column 3 (\"\"): empty field"},
+      {"wrong count", "P1 1 2\n",
+       "pts.csv:1: 3 columns, expected 4, 5, 7 or 10 (id c1 c2 c3 [s | s1 s2 s3 [r12 r13 r23]])"},
+      {"count changes", "P1 1 2 3\nP2 1 2 3 0.1\n",
+       "pts.csv:2: 5 columns, expected 4 as on the first data line (line 1)"},
+      {"count vs header", "id x y z\nP1 1 2 3\nP2 1 2 3 4\n",
+       "pts.csv:3: 5 columns, expected 4 as in the header (line 1)"},
+      {"trailing delimiter", "P1,1,2,3,\n", "pts.csv:1: column 5 (\"\"): empty field"},
+      {"empty id", ",1,2,3\n", "pts.csv:1: column 1 (\"\"): empty point id"},
+      {"empty quoted id", "\"\" 1 2 3\n", "pts.csv:1: column 1 (\"\"): empty point id"},
+      {"duplicate id", "A 1 2 3\nB 1 2 3\n# x\nA 4 5 6\n",
+       "pts.csv:4: duplicate point id \"A\" (first on line 1)"},
+      {"zero sigma", "P1 1 2 3 0\n",
+       "pts.csv:1: column 5 (\"0\"): standard deviation must be positive"},
+      {"negative sigma", "P1 1 2 3 0.1 -0.2 0.1\n",
+       "pts.csv:1: column 6 (\"-0.2\"): standard deviation must be positive"},
+      {"correlation 1", "P1 1 2 3 0.1 0.1 0.1 1 0 0\n",
+       "pts.csv:1: column 8 (\"1\"): correlation outside (-1, 1)"},
+      {"correlation -1.5", "P1 1 2 3 0.1 0.1 0.1 0 0 -1.5\n",
+       "pts.csv:1: column 10 (\"-1.5\"): correlation outside (-1, 1)"},
+      {"not positive definite", "P1 1 2 3 0.1 0.1 0.1 0.9 0.9 -0.9\n",
+       "pts.csv:1: correlations (r12 r13 r23) = (0.9, 0.9, -0.9) do not form a positive-definite "
+       "covariance"},
+      {"NUL byte", std::string("P1 1 2 3\nP2 1 \0 3\n", 18),
+       "pts.csv:2: NUL byte at byte 6 (binary file?)"},
+      {"invalid UTF-8 id", "P\xC3\x28 1 2 3\n",
+       "pts.csv:1: column 1: point id is not valid UTF-8 (byte 0xC3 at offset 1)"},
+      {"overlong UTF-8 id", "\xC0\xAF 1 2 3\n",
+       "pts.csv:1: column 1: point id is not valid UTF-8 (byte 0xC0 at offset 0)"},
+      {"mixed ; in , file", "P1,1,2,3\nP2;1;2;3\n",
+       "pts.csv:2: mixed delimiters: ';' in column 1 (\"P2;1;2;3\") (the file is ','-delimited, "
+       "detected on line 1)"},
+      {"blanks in , file", "P1,1,2,3\nP2 1 2 3\n",
+       "pts.csv:2: mixed delimiters: no ',' on this line (the file is ','-delimited, detected on "
+       "line 1)"},
+      {"comma in whitespace file", "P1 1 2 3\nP2,1,2,3\n",
+       "pts.csv:2: mixed delimiters: ',' in column 1 (\"P2,1,2,3\") (the file is "
+       "whitespace-delimited, detected on line 1)"},
+      {"tab in , file", "P1,1,2,3\nP2,1\t2,3\n",
+       "pts.csv:2: mixed delimiters: tab in column 2 (\"1\t2\") (the file is ','-delimited, "
+       "detected on line 1)"},
+      {"unterminated quote", "\"P1,1,2,3\n", "pts.csv:1: column 1: unterminated quoted field"},
+      {"text after quote", "\"P1\"x,1,2,3\n",
+       "pts.csv:1: column 1 (\"P1\"): text after the closing quote"},
+      {"unknown header", "id,x,y,z,color\nP1,1,2,3,red\n",
+       "pts.csv:1: column 5 (\"color\"): unknown column name for a local frame (expected id, x, "
+       "y, z, sigma, sx, sy, sz, rxy, ...); the line was read as a header since its fields 2-4 are "
+       "not numbers"},
+      {"words only", "P1 a b c\n",
+       "pts.csv:1: column 1 (\"P1\"): unknown column name for a local frame (expected id, x, y, "
+       "z, sigma, sx, sy, sz, rxy, ...); the line was read as a header since its fields 2-4 are "
+       "not numbers"},
+      {"S in longitude column", "P 47d22'N 8d32'S 0\n",
+       "pts.csv:1: column 3 (\"8d32'S\"): hemisphere N/S in the longitude column", g},
+      {"x in geodetic header", "id,x,y,h\nP1,1,2,3\n",
+       "pts.csv:1: column 2 (\"x\"): unknown column name for a geodetic frame", g},
+      {"duplicate header role", "id,x,y,z,easting\nP1,1,2,3,4\n",
+       "pts.csv:1: column 5 (\"easting\"): same meaning as column 2 (\"x\")"},
+      {"header without id", "x,y,z,sigma\n1,2,3,4\n",
+       "pts.csv:1: header has no id column (id, name, point or pt)"},
+      {"header missing coordinate", "id,e,n,sigma\nP,1,2,3\n",
+       "pts.csv:1: header has no column for coordinate 3 (h|height|u|up|z|alt|altitude|ellh)",
+       Frame::utm(32, true)},
+      {"partial sigmas", "id,x,y,z,sx,sy\nP,1,2,3,4,5\n",
+       "pts.csv:1: header has 2 of the 3 per-axis sigmas; give all three"},
+      {"iso and axis sigma", "id,x,y,z,sigma,sx,sy,sz\nP,1,2,3,4,5,6,7\n",
+       "pts.csv:1: header has both an isotropic sigma and per-axis sigmas or correlations"},
+      {"latitude 91", "P 91 8 0\n", "pts.csv:1: column 2 (\"91\"): latitude outside [-90, 90]", g},
+      {"DMS latitude 91", "P 91d0'0\"N 8 0\n",
+       "pts.csv:1: column 2 (\"91d0'0\"N\"): latitude outside [-90, 90]", g},
+      {"longitude 400", "P 47 400 0\n",
+       "pts.csv:1: column 3 (\"400\"): longitude outside [-360, 360]", g},
+      {"E in latitude column", "P 8d32'E 47d22'N 0\n",
+       "pts.csv:1: column 2 (\"8d32'E\"): hemisphere E/W in the latitude column", g},
+      {"bad DMS", "P 47d22x 8 0\n", "pts.csv:1: column 2 (\"47d22x\"): not a number or DMS angle (",
+       g},
+  };
+  for (const BadCase& c : cases) {
+    const std::string msg = read_error(c.text, c.frame);
+    if (c.message.back() == '(' || c.what == std::string("x in geodetic header")) {
+      EXPECT_THAT(msg, StartsWith(c.message)) << c.what;
+    } else {
+      EXPECT_EQ(msg, c.message) << c.what;
+    }
+  }
+}
+
+TEST(CoordinateFileTest, OverlongLineIsRejected) {
+  std::string text = "P1 1 2 3\nP2 1 2 ";
+  text += std::string(kMaxCoordinateLineBytes, '3');
+  text += "\n";
+  EXPECT_EQ(read_error(text), "pts.csv:2: line longer than 1048576 bytes");
+  // Exactly at the limit is accepted (a valid line padded with a comment).
+  std::string ok = "P1 1 2 3 #";
+  ok += std::string(kMaxCoordinateLineBytes - ok.size(), 'x');
+  EXPECT_EQ(read(ok + "\n").records.size(), 1u);
+}
+
+TEST(CoordinateFileTest, MatchByIdFollowsSourceOrderAndListsUnpaired) {
+  const CoordinateFile model = read("m1 1 0 0 0.5\nm2 2 0 0 0.5\nB 3 0 0 0.5\nA 4 0 0 0.25\n");
+  const CoordinateFile control =
+      read("A,40,0,0\nC,50,0,0\nB,30,0,0\nb,31,0,0\n", Frame::ecef(), "control.csv");
+  const Matched m = match_by_id(model, control);
+  EXPECT_EQ(m.ids, (std::vector<std::string>{"B", "A"}));
+  ASSERT_EQ(m.source.cols(), 2);
+  EXPECT_EQ(m.source.col(0), Eigen::Vector3d(3, 0, 0));
+  EXPECT_EQ(m.target.col(0), Eigen::Vector3d(30, 0, 0));
+  EXPECT_EQ(m.source.col(1), Eigen::Vector3d(4, 0, 0));
+  EXPECT_EQ(m.target.col(1), Eigen::Vector3d(40, 0, 0));
+  ASSERT_TRUE(m.source_covariance[1].has_value());
+  EXPECT_EQ((*m.source_covariance[1])(0, 0), 0.0625);  // A's sigma, not B's
+  EXPECT_FALSE(m.target_covariance[0].has_value());
+  EXPECT_EQ(m.source_line, (std::vector<int>{3, 4}));
+  EXPECT_EQ(m.target_line, (std::vector<int>{3, 1}));
+  EXPECT_EQ(m.only_in_source, (std::vector<std::string>{"m1", "m2"}));
+  EXPECT_EQ(m.only_in_target, (std::vector<std::string>{"C", "b"}));  // ids are case-sensitive
+}
+
+}  // namespace
+}  // namespace georient

@@ -1,0 +1,225 @@
+// Gross errors: LO-RANSAC with 40 % outliers, data snooping of planted blunders and mislabelled
+// targets, leave-one-out residuals against their known answers.
+#include "georient/robust.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "georient/error.hpp"
+#include "test_util.hpp"
+
+namespace georient {
+namespace {
+
+using testing::add_noise;
+using testing::random_points;
+using testing::random_rotation;
+
+struct Scene {
+  SimilarityTransform truth;
+  Eigen::Matrix3Xd source;
+  Eigen::Matrix3Xd clean_target;
+};
+
+Scene make_scene(std::mt19937_64& rng, Eigen::Index n, double scale = 1.0002) {
+  Scene sc;
+  sc.source = random_points(rng, n, 150.0, Eigen::Vector3d(1000, 2000, 100));
+  sc.source.row(2) = (sc.source.row(2).array() - 100.0) * 0.2 + 100.0;
+  sc.truth.scale = scale;
+  sc.truth.rotation = random_rotation(rng);
+  sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
+                         scale * sc.truth.rotation * Eigen::Vector3d(1000, 2000, 100);
+  sc.clean_target = sc.truth.apply(sc.source);
+  return sc;
+}
+
+// A displacement of random direction and length in [lo, hi] metres.
+Eigen::Vector3d random_offset(std::mt19937_64& rng, double lo, double hi) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(lo, hi);
+  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * u(rng);
+}
+
+TEST(Ransac, RecoversTheTruthWithFortyPercentOutliers) {
+  const std::uint64_t data_seed = 9001;
+  std::mt19937_64 rng(data_seed);
+  const Eigen::Index n = 50;
+  const Scene sc = make_scene(rng, n);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, 0.01);
+  std::vector<bool> truly_inlier(n, true);
+  std::vector<Eigen::Index> order(n);
+  for (Eigen::Index i = 0; i < n; ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int k = 0; k < 20; ++k) {  // 40 %: mislabelled targets, 0.5 to 50 m off
+    truly_inlier[order[k]] = false;
+    obs.target.col(order[k]) += random_offset(rng, 0.5, 50.0);
+  }
+  RansacOptions options;
+  options.threshold_m = 0.05;  // 5 sigma of the 1 cm noise, per point
+  const RansacResult res = ransac(obs, options);
+  std::printf("[ransac] data seed %llu, sampling seed %llu: %s; required %d samples\n",
+              static_cast<unsigned long long>(data_seed), static_cast<unsigned long long>(res.seed),
+              res.reason.c_str(), res.required_iterations);
+  ASSERT_TRUE(res.usable) << res.reason;
+  EXPECT_EQ(res.inliers, truly_inlier);
+  EXPECT_EQ(res.num_inliers, 30);
+  // Adaptive bound for w = 0.6, m = 3, confidence 0.999: log(0.001) / log(1 - 0.216) = 28.4.
+  EXPECT_EQ(res.required_iterations, 29);
+  ASSERT_TRUE(res.refined && res.refined->usable);
+  const SimilarityTransform& est = res.refined->transform.similarity;
+  // sd of the rotation ~ 1 cm / (150 m sqrt(30)) = 1.2e-5 rad; 1e-4 is 8 sd.
+  EXPECT_LT(rotation_angle_between(est.rotation, sc.truth.rotation), 1e-4);
+  EXPECT_NEAR(est.scale, sc.truth.scale, 1e-4);
+  EXPECT_LT((est.apply(sc.source) - sc.clean_target).colwise().norm().maxCoeff(), 0.02);
+  // The refinement saw only the inliers: its statistics count 30 points.
+  ASSERT_TRUE(res.refined->statistics && res.refined->statistics->usable);
+  EXPECT_EQ(res.refined->statistics->num_points, 30);
+  // Same seed, same result.
+  const RansacResult again = ransac(obs, options);
+  EXPECT_EQ(again.inliers, res.inliers);
+  EXPECT_EQ(again.iterations, res.iterations);
+}
+
+TEST(Ransac, FailureModes) {
+  std::mt19937_64 rng(9002);
+  const Scene sc = make_scene(rng, 2);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = sc.clean_target;
+  EXPECT_FALSE(ransac(obs).usable);
+  RansacOptions bad;
+  bad.threshold_m = 0.0;
+  EXPECT_THROW(ransac(obs, bad), Error);
+  bad = RansacOptions();
+  bad.confidence = 1.0;
+  EXPECT_THROW(ransac(obs, bad), Error);
+}
+
+TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
+  std::mt19937_64 rng(9003);
+  const Eigen::Index n = 20;
+  const double sigma = 0.01;
+  const Scene sc = make_scene(rng, n);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, sigma);
+  obs.target.col(7) += Eigen::Vector3d(0.0, 10.0 * sigma, 0.0);
+  obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
+  const SnoopResult res = snoop(obs);
+  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_EQ(res.removals.size(), 1u) << res.reason;
+  EXPECT_EQ(res.removals[0].index, 7);
+  EXPECT_GT(res.removals[0].w, res.removals[0].critical);
+  EXPECT_NEAR(res.removals[0].critical, 3.2905, 1e-4);
+  EXPECT_NEAR(res.removals[0].residual.y(), 10.0 * sigma, 3.0 * sigma);
+  EXPECT_FALSE(res.kept[7]);
+  EXPECT_EQ(std::count(res.kept.begin(), res.kept.end(), true), n - 1);
+  ASSERT_TRUE(res.final_adjustment.statistics);
+  EXPECT_FALSE(res.final_adjustment.statistics->any_rejected);
+  EXPECT_EQ(res.final_adjustment.statistics->num_points, n - 1);
+}
+
+// The common field error: two target labels swapped. Both points are removed (one at a time, the
+// larger w first), the rest is accepted.
+TEST(Snoop, FindsSwappedTargetLabels) {
+  std::mt19937_64 rng(9004);
+  const Eigen::Index n = 15;
+  const double sigma = 0.02;
+  const Scene sc = make_scene(rng, n);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, sigma);
+  obs.target.col(3).swap(obs.target.col(11));
+  obs.target_covariances.assign(
+      n, Eigen::Vector3d(sigma * sigma, sigma * sigma, 4 * sigma * sigma).asDiagonal());
+  const SnoopResult res = snoop(obs);
+  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_EQ(res.removals.size(), 2u) << res.reason;
+  std::vector<Eigen::Index> removed = {res.removals[0].index, res.removals[1].index};
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<Eigen::Index>{3, 11}));
+  for (const SnoopRemoval& r : res.removals) {
+    EXPECT_GT(r.w, r.critical);
+    std::printf("[snoop] removed point %lld: w %.1f (critical %.2f), |v| %.3f m, r_i %.2f\n",
+                static_cast<long long>(r.index), r.w, r.critical, r.residual.norm(),
+                r.redundancy_number);
+  }
+  EXPECT_FALSE(res.final_adjustment.statistics->any_rejected);
+}
+
+// Noise-free data with one blunder b at point k: without point k the fit is exact, so k's
+// leave-one-out residual is b itself, to rounding.
+TEST(LeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {
+  std::mt19937_64 rng(9005);
+  const Scene sc = make_scene(rng, 10);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = sc.clean_target;
+  const Eigen::Vector3d blunder(0.3, -0.2, 0.5);
+  obs.target.col(4) += blunder;
+  const std::vector<LeaveOneOutPoint> loo =
+      leave_one_out(obs, Method::kHornQuaternion, SolveOptions{ScaleMode::kUmeyama});
+  ASSERT_EQ(loo.size(), 10u);
+  ASSERT_TRUE(loo[4].usable) << loo[4].reason;
+  EXPECT_LT((loo[4].residual - blunder).norm(), 1e-8);
+  for (int i = 0; i < 10; ++i) {
+    if (i == 4) continue;
+    EXPECT_GT(loo[i].residual_norm, 1e-4);  // the blunder distorts every other fit
+  }
+}
+
+// Known answer of linear least squares: the deleted residual of point i is Q_vv,ii^-1 v_i (the
+// 3x3 block of the redundancy matrix, isotropic unit weights). The nonlinearity of the rotation
+// changes it by ~noise/extent, so 1e-3 relative.
+TEST(LeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
+  std::mt19937_64 rng(9006);
+  const Eigen::Index n = 12;
+  const Scene sc = make_scene(rng, n, 1.0);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, 0.01);
+  const Estimate est = solve(Method::kArunSvd, obs.source, obs.target);
+  AdjustedTransform at;
+  at.model = TransformModel::kRigid;
+  at.similarity = est.similarity;
+  at.affine = est.affine;
+  const AdjustmentStatistics st = compute_adjustment_statistics(obs, at);
+  ASSERT_TRUE(st.usable);
+  const std::vector<LeaveOneOutPoint> loo = leave_one_out(obs, Method::kArunSvd);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    SCOPED_TRACE(i);
+    ASSERT_TRUE(loo[i].usable);
+    // Q_vv,ii from the same design as the statistics (unit weights, whitening = identity).
+    const Eigen::Vector3d pc = obs.source.col(i) - st.source_reference;
+    Eigen::Matrix<double, 3, 6> a;
+    const Eigen::Vector3d img = est.similarity.rotation * pc;
+    Eigen::Matrix3d skew;
+    skew << 0, -img.z(), img.y(), img.z(), 0, -img.x(), -img.y(), img.x(), 0;
+    a << -skew, Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d qvv = Eigen::Matrix3d::Identity() - a * st.cofactor * a.transpose();
+    EXPECT_NEAR(qvv.trace(), st.points[i].redundancy_number, 1e-12);
+    const Eigen::Vector3d predicted = qvv.inverse() * st.points[i].residual;
+    EXPECT_LT((loo[i].residual - predicted).norm(), 1e-3 * loo[i].residual_norm + 1e-7);
+  }
+}
+
+TEST(LeaveOneOut, TooFewPointsIsReported) {
+  std::mt19937_64 rng(9007);
+  const Scene sc = make_scene(rng, 3);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = sc.clean_target;
+  for (const LeaveOneOutPoint& p : leave_one_out(obs)) {
+    EXPECT_FALSE(p.usable);
+    EXPECT_FALSE(p.reason.empty());
+  }
+}
+
+}  // namespace
+}  // namespace georient

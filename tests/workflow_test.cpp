@@ -1,0 +1,189 @@
+// The solve and apply jobs on sample_data/: the documented truth is recovered within the noise,
+// the planted blunder shows, and the control frames agree with each other.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "georient/error.hpp"
+#include "georient/geodesy.hpp"
+#include "georient/workflow.hpp"
+#include "test_util.hpp"
+
+namespace georient {
+namespace {
+
+using testing::max_abs_diff;
+
+const std::string kDir = GEORIENT_SAMPLE_DATA_DIR;
+constexpr double kDeg = M_PI / 180.0;
+
+// The truth of sample_data/README.md: enu_T = s R model + t, T at (47.1, 8.5, 430) WGS84.
+Eigen::Vector3d truth_ecef(const Eigen::Vector3d& model) {
+  static const LocalTangentFrame t(47.1, 8.5, 430.0);
+  static const SimilarityTransform truth(
+      23.5, rotation_from_omega_phi_kappa({12.5 * kDeg, -4.2 * kDeg, 131.7 * kDeg}),
+      Eigen::Vector3d(120.0, -340.0, 25.0));
+  return t.ecef_from_enu(truth * model);
+}
+
+// The fitted map model -> ECEF.
+Eigen::Vector3d fitted_ecef(const SolveReport& r, const Eigen::Vector3d& model) {
+  return to_ecef(r.fit_frame, r.fit_from_model() * model);
+}
+
+SolveRequest sample_request(const std::string& control, const Frame& frame) {
+  SolveRequest q;
+  q.model_path = kDir + "/model.csv";
+  q.control_path = kDir + "/" + control;
+  q.control_frame = frame;
+  q.check_ids = {"CP1", "CP2", "CP3"};
+  return q;
+}
+
+TEST(Workflow, SampleRecoversTruthWithinNoise) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.check_ids.push_back("GCP07");  // the blunder out of the fit: the truth must come back
+  const SolveReport r = run_solve(q);
+  ASSERT_TRUE(r.ok()) << r.estimate.reason;
+  EXPECT_EQ(r.control_summary.count, 11);
+  EXPECT_EQ(r.check_summary.count, 4);
+  EXPECT_EQ(r.fit_frame.kind, FrameKind::kEnu);
+  // 11 points with ~13 mm horizontal / 18 mm vertical noise per point: the fitted map is good to
+  // about 1 cm inside the block; 3.5 cm is a > 3-sigma bound for every model point.
+  for (const PointResidual& p : r.points) {
+    const double err = (fitted_ecef(r, p.model) - truth_ecef(p.model)).norm();
+    EXPECT_LT(err, 0.035) << p.id;
+  }
+  EXPECT_NEAR(r.estimate.similarity.scale, 23.5, 23.5 * 50e-6);  // 50 ppm
+  // The planted blunder, seen as a check point: v = control - fitted = (-0.12, 0.25, 0) + noise.
+  const auto g7 = std::find_if(r.points.begin(), r.points.end(),
+                               [](const PointResidual& p) { return p.id == "GCP07"; });
+  ASSERT_NE(g7, r.points.end());
+  EXPECT_TRUE(g7->check);
+  EXPECT_NEAR(g7->residual_enu(0), -0.12, 0.05);
+  EXPECT_NEAR(g7->residual_enu(1), 0.25, 0.05);
+  EXPECT_NEAR(g7->residual_enu(2), 0.0, 0.06);
+  // Clean control points: RMS consistent with the noise (expected ~1.8 cm 3-D after the fit).
+  EXPECT_GT(r.control_summary.rms_3d, 0.008);
+  EXPECT_LT(r.control_summary.rms_3d, 0.035);
+}
+
+TEST(Workflow, BlunderHasTheLargestResidual) {
+  const SolveReport r = run_solve(sample_request("control_geodetic.csv", Frame::geodetic()));
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.control_summary.largest_id, "GCP07");
+  EXPECT_GT(r.control_summary.largest, 0.15);
+  EXPECT_TRUE(r.only_in_model.empty());
+  EXPECT_TRUE(r.only_in_control.empty());
+}
+
+TEST(Workflow, ControlFramesAgree) {
+  // The same survey in geodetic, UTM and ECEF (0.1 mm rounding) gives the same model -> ECEF map.
+  const SolveReport geo = run_solve(sample_request("control_geodetic.csv", Frame::geodetic()));
+  const SolveReport utm = run_solve(sample_request("control_utm32n.csv", Frame::utm(32, true)));
+  const SolveReport ecef = run_solve(sample_request("control_ecef.csv", Frame::ecef()));
+  ASSERT_TRUE(geo.ok() && utm.ok() && ecef.ok());
+  EXPECT_EQ(utm.fit_frame.kind, FrameKind::kEnu);
+  for (const PointResidual& p : geo.points) {
+    EXPECT_LT((fitted_ecef(geo, p.model) - fitted_ecef(utm, p.model)).norm(), 5e-4) << p.id;
+    EXPECT_LT((fitted_ecef(geo, p.model) - fitted_ecef(ecef, p.model)).norm(), 5e-4) << p.id;
+  }
+  // Residuals in each point's horizon are the same whichever file the control came from.
+  for (std::size_t i = 0; i < geo.points.size(); ++i) {
+    EXPECT_LE(max_abs_diff(geo.points[i].residual_enu, ecef.points[i].residual_enu), 5e-4);
+  }
+}
+
+TEST(Workflow, EcefFitEqualsEnuFitForASimilarity) {
+  // A similarity fit commutes with a rigid change of frame: fitting in ECEF or in ENU gives the
+  // same map, and the ECEF fit's residuals rotated to ENU equal the ENU fit's.
+  SolveRequest q = sample_request("control_ecef.csv", Frame::ecef());
+  const SolveReport enu = run_solve(q);
+  q.fit_frame = FitFrameChoice::kEcef;
+  const SolveReport ecef = run_solve(q);
+  ASSERT_TRUE(enu.ok() && ecef.ok());
+  EXPECT_EQ(ecef.fit_frame.kind, FrameKind::kEcef);
+  EXPECT_NEAR(enu.estimate.similarity.scale, ecef.estimate.similarity.scale, 1e-9);
+  for (std::size_t i = 0; i < enu.points.size(); ++i) {
+    EXPECT_LE(max_abs_diff(enu.points[i].residual_enu, ecef.points[i].residual_enu), 1e-6);
+  }
+}
+
+TEST(Workflow, UtmGridFitCarriesTheGridScale) {
+  // In the grid itself the fitted scale includes the UTM point scale k (0.9996 near the central
+  // meridian of zone 32, 9 degrees E; the site is at 8.5 E) and the reduction of distances at the
+  // block's mean height h ~ 435 m to the ellipsoid, on which grid distances are measured:
+  // s_grid / s_enu ~ k * R / (R + h), R ~ 6.38e6 m (Gaussian mean radius at 47 degrees).
+  SolveRequest q = sample_request("control_utm32n.csv", Frame::utm(32, true));
+  const SolveReport enu = run_solve(q);
+  q.fit_frame = FitFrameChoice::kControl;
+  const SolveReport grid = run_solve(q);
+  ASSERT_TRUE(enu.ok() && grid.ok());
+  const double k = grid_scale(Frame::utm(32, true), 47.1, 8.5).scale;
+  const double height_reduction = 6.38e6 / (6.38e6 + 435.0);
+  EXPECT_NEAR(grid.estimate.similarity.scale / enu.estimate.similarity.scale, k * height_reduction,
+              5e-6);
+  EXPECT_GT(std::abs(k - 1.0), 3e-4);  // the effect tested is real, not rounding
+}
+
+TEST(Workflow, WeightsFromSigmasAndAffine) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.weighting = Weighting::kSigma;
+  const SolveReport w = run_solve(q);
+  ASSERT_TRUE(w.ok());
+  for (const PointResidual& p : w.points) {
+    EXPECT_NEAR(p.weight, p.check ? 0.0 : 3.0 / (2 * 0.008 * 0.008 + 0.015 * 0.015), 1e-6);
+  }
+  q.weighting = Weighting::kUnit;
+  q.kind = TransformKind::kAffine;
+  const SolveReport a = run_solve(q);
+  ASSERT_TRUE(a.ok()) << a.estimate.reason;
+  EXPECT_EQ(a.method, Method::kAffine);
+  // 12 parameters on 12 points fit the noise better than 7.
+  EXPECT_LT(
+      a.control_summary.rms_3d,
+      run_solve(sample_request("control_geodetic.csv", Frame::geodetic())).control_summary.rms_3d);
+}
+
+TEST(Workflow, BadRequestsAreErrors) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.check_ids = {"NOPE"};
+  try {
+    run_solve(q);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("check point 'NOPE'"), std::string::npos) << e.what();
+  }
+  q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.kind = TransformKind::kAffine;
+  q.method = Method::kArunSvd;
+  EXPECT_THROW(run_solve(q), Error);
+  q = sample_request("control_ecef.csv", Frame::local());
+  q.fit_frame = FitFrameChoice::kEnu;  // a local frame has no horizon
+  EXPECT_THROW(run_solve(q), Error);
+}
+
+TEST(Workflow, TransformFileAndApplyRoundTrip) {
+  const SolveReport r = run_solve(sample_request("control_geodetic.csv", Frame::geodetic()));
+  ASSERT_TRUE(r.ok());
+  const TransformFile tf = make_transform_file(r);
+  EXPECT_EQ(tf.source_frame, "local");
+  EXPECT_EQ(parse_frame(tf.target_frame), Frame::geodetic());
+  Eigen::Matrix3Xd model(3, r.points.size());
+  for (std::size_t i = 0; i < r.points.size(); ++i) model.col(i) = r.points[i].model;
+  // Into the control frame (geodetic): matches the fitted points converted from the fit frame.
+  const Eigen::Matrix3Xd llh = apply_transform(tf, Frame::geodetic(), model);
+  const Eigen::Matrix3Xd utm = apply_transform(tf, Frame::utm(32, true), model);
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    const Eigen::Vector3d e = fitted_ecef(r, r.points[i].model);
+    EXPECT_LT((to_ecef(Frame::geodetic(), Eigen::Vector3d(llh.col(i))) - e).norm(), 1e-6);
+    EXPECT_LT((to_ecef(Frame::utm(32, true), Eigen::Vector3d(utm.col(i))) - e).norm(), 1e-6);
+  }
+  // A local output frame cannot be reached from an ENU fit.
+  EXPECT_THROW(apply_transform(tf, Frame::local(), model), Error);
+}
+
+}  // namespace
+}  // namespace georient
