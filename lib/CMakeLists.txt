@@ -30,6 +30,8 @@ target_include_directories(georient_core PUBLIC
 
 # (further modules are added below by their owners, one call each)
 
+georient_module(georient_icp SOURCES src/icp.cpp PUBLIC_DEPS georient_core PRIVATE_DEPS nanoflann::nanoflann)
+
 georient_module(georient_io
   SOURCES src/atomic_file.cpp src/point_cloud.cpp src/transform_file.cpp src/helmert.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)

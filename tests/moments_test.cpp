@@ -64,6 +64,25 @@ TEST(Moments, MatchesTwoPassReferenceAtEcefMagnitude) {
   }
 }
 
+TEST(Moments, UnweightedPassAnyCountMatchesReference) {
+  // The unweighted pass works on pairs of points in blocks of 256 pairs: every count, odd or
+  // even, below or across block boundaries, must give the two-pass result.
+  std::mt19937_64 rng(7);
+  for (Eigen::Index n : {1, 2, 3, 4, 5, 511, 512, 513, 1025, 3001}) {
+    const Eigen::Matrix3Xd p = random_points(rng, n, 50.0, Eigen::Vector3d(6.4e6, 0, 0));
+    const Eigen::Matrix3Xd q = random_points(rng, n, 50.0, Eigen::Vector3d(0, 4.4e6, 1e6));
+    const PointMoments m = compute_moments(p, q);
+    const Reference ref = two_pass(p, q, Eigen::VectorXd::Ones(n));
+    const double scale = 2500.0 * static_cast<double>(n);
+    EXPECT_EQ(m.num_points, n);
+    EXPECT_EQ(m.weight_sum, static_cast<double>(n));
+    EXPECT_LE(max_abs_diff(m.source_centroid, ref.pc), 2e-9) << n;
+    EXPECT_LE(max_abs_diff(m.cross_covariance, ref.cross) / scale, 1e-14) << n;
+    EXPECT_LE(max_abs_diff(m.source_scatter, ref.sp) / scale, 1e-14) << n;
+    EXPECT_LE(max_abs_diff(m.target_scatter, ref.sq) / scale, 1e-14) << n;
+  }
+}
+
 TEST(Moments, OffsetInvariance) {
   // The centred sums of shifted data equal those of the unshifted data (up to the rounding of
   // the shifted input itself, ulp(6.4e6) ~ 1e-9 m on 10 m extents).

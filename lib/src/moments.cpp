@@ -1,5 +1,6 @@
 #include "georient/moments.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -49,7 +50,45 @@ PointMoments accumulate(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
   const double* q = target.data();
   const Eigen::Index ps_stride = source.outerStride();
   const Eigen::Index qs_stride = target.outerStride();
-  for (Eigen::Index i = first; i < n; ++i) {
+  Eigen::Index start = first;
+  if constexpr (!Weighted) {
+    // Two points per step, one in each lane of a 2-vector (one SSE2 register): the scalar loop
+    // is bound by its ~50 flops per point, this one nearly by memory bandwidth (PERFORMANCE.md).
+    // The lanes are flushed into the totals every kBlock pairs, so no running sum adds more than
+    // kBlock + N / kBlock terms: the rounding grows like that, not like N (pairwise-style).
+    using L = Eigen::Array2d;
+    constexpr Eigen::Index kBlock = 256;
+    const L P0 = L::Constant(ps(0)), P1 = L::Constant(ps(1)), P2 = L::Constant(ps(2));
+    const L Q0 = L::Constant(qs(0)), Q1 = L::Constant(qs(1)), Q2 = L::Constant(qs(2));
+    double* totals[27] = {&sp0, &sp1, &sp2, &sq0, &sq1, &sq2, &c00, &c01, &c02,
+                          &c10, &c11, &c12, &c20, &c21, &c22, &a00, &a01, &a02,
+                          &a11, &a12, &a22, &b00, &b01, &b02, &b11, &b12, &b22};
+    while (start + 2 <= n) {
+      L s[27];
+      for (L& a : s) a.setZero();
+      const Eigen::Index stop = std::min(n - 1, start + 2 * kBlock);
+      for (; start < stop; start += 2) {
+        const double* a = p + start * ps_stride;
+        const double* b = q + start * qs_stride;
+        const double* a1 = a + ps_stride;
+        const double* b1 = b + qs_stride;
+        const L x0 = L(a[0], a1[0]) - P0, x1 = L(a[1], a1[1]) - P1, x2 = L(a[2], a1[2]) - P2;
+        const L y0 = L(b[0], b1[0]) - Q0, y1 = L(b[1], b1[1]) - Q1, y2 = L(b[2], b1[2]) - Q2;
+        s[0] += x0, s[1] += x1, s[2] += x2, s[3] += y0, s[4] += y1, s[5] += y2;
+        s[6] += y0 * x0, s[7] += y0 * x1, s[8] += y0 * x2;
+        s[9] += y1 * x0, s[10] += y1 * x1, s[11] += y1 * x2;
+        s[12] += y2 * x0, s[13] += y2 * x1, s[14] += y2 * x2;
+        s[15] += x0 * x0, s[16] += x0 * x1, s[17] += x0 * x2;
+        s[18] += x1 * x1, s[19] += x1 * x2, s[20] += x2 * x2;
+        s[21] += y0 * y0, s[22] += y0 * y1, s[23] += y0 * y2;
+        s[24] += y1 * y1, s[25] += y1 * y2, s[26] += y2 * y2;
+      }
+      for (int k = 0; k < 27; ++k) *totals[k] += s[k](0) + s[k](1);
+    }
+    count = start - first;
+    w_sum = static_cast<double>(count);
+  }
+  for (Eigen::Index i = start; i < n; ++i) {
     double w = 1.0;
     if constexpr (Weighted) {
       w = weights[i];

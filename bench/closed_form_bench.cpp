@@ -1,0 +1,192 @@
+// Google Benchmark of every closed form against Eigen::umeyama and a plain streaming read.
+//
+// For N in {4, 10, 100, 1e3, 1e4, 1e6}: noise-free corresponding points (source uniform in the
+// 2x2x2 cube, target = R source + t with a random rotation and t in [-10, 10]^3), then
+//   stream/N        sum of every coordinate of source and target (the memory-bandwidth floor),
+//   moments/N       georient::compute_moments (the one pass shared by every method),
+//   umeyama/N       Eigen::umeyama(source, target, false) (rigid, like the georient methods),
+//   solve/METHOD/N  georient::solve(METHOD, source, target): a full solve from the points.
+// Every benchmark reports items_per_second (solves per second) and, for the solvers, the
+// rotation error (rad) and translation error of that very problem against the truth, so the
+// accuracy is checked inside the same run (rot_err, t_err counters; a solver whose error exceeds
+// 1e-9 is marked as an error). After the run a table of CPU-time ratios is printed:
+//   fit/stream (target at N = 1e6: <= 1.5), umeyama/fit (targets: >= 10 at 1e6, >= 4 at N = 4).
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "experiment_common.hpp"
+#include "georient/closed_form.hpp"
+#include "georient/moments.hpp"
+
+using namespace georient;
+
+namespace {
+
+struct Problem {
+  Eigen::Matrix3Xd source, target;
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+};
+
+const Problem& problem(Eigen::Index n) {
+  static std::map<Eigen::Index, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[n];
+  if (!slot) {
+    std::mt19937_64 rng(42 + static_cast<std::uint64_t>(n));
+    slot = std::make_unique<Problem>();
+    slot->source = bench::cube_points(n, Eigen::Vector3d::Ones(), rng);
+    slot->rotation = bench::random_quaternion(rng).toRotationMatrix();
+    std::uniform_real_distribution<double> ut(-10.0, 10.0);
+    slot->translation << ut(rng), ut(rng), ut(rng);
+    slot->target = (slot->rotation * slot->source).colwise() + slot->translation;
+  }
+  return *slot;
+}
+
+void report_error(benchmark::State& state, const Problem& p, const Eigen::Matrix3d& r,
+                  const Eigen::Vector3d& t) {
+  const double rot_err = rotation_angle_between(r, p.rotation);
+  const double t_err = (t - p.translation).norm();
+  state.counters["rot_err"] = rot_err;
+  state.counters["t_err"] = t_err;
+  if (!(rot_err < 1e-9 && t_err < 1e-9)) state.SkipWithError("inaccurate result");
+}
+
+void bm_stream(benchmark::State& state, Eigen::Index n) {
+  const Problem& p = problem(n);
+  for (auto _ : state) {
+    double sum = p.source.sum() + p.target.sum();
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetBytesProcessed(state.iterations() * 48 * n);
+}
+
+void bm_moments(benchmark::State& state, Eigen::Index n) {
+  const Problem& p = problem(n);
+  for (auto _ : state) {
+    PointMoments m = compute_moments(p.source, p.target);
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetBytesProcessed(state.iterations() * 48 * n);
+}
+
+void bm_umeyama(benchmark::State& state, Eigen::Index n) {
+  const Problem& p = problem(n);
+  Eigen::Matrix4d m;
+  for (auto _ : state) {
+    m = Eigen::umeyama(p.source, p.target, false);
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetItemsProcessed(state.iterations());
+  report_error(state, p, m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>());
+}
+
+void bm_solve(benchmark::State& state, Method method, Eigen::Index n) {
+  const Problem& p = problem(n);
+  Estimate e;
+  for (auto _ : state) {
+    e = solve(method, p.source, p.target);
+    benchmark::DoNotOptimize(e);
+  }
+  state.SetItemsProcessed(state.iterations());
+  if (!e.ok()) {
+    state.SkipWithError(("status " + std::string(status_name(e.status))).c_str());
+    return;
+  }
+  report_error(state, p, e.affine.linear, e.affine.translation);
+}
+
+// Console output as usual, plus the ratio table at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      if (run.error_occurred) continue;
+      std::string name = run.benchmark_name();
+      const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      if (median) {
+        name = name.substr(0, name.size() - std::string("_median").size());
+      } else if (run.run_type != Run::RT_Iteration || medians_.count(name) != 0) {
+        continue;  // with --benchmark_repetitions the median wins over the single runs
+      }
+      if (median) medians_.insert(name);
+      // CPU time: on a shared machine wall time includes the other processes' share.
+      times_[name] = run.GetAdjustedCPUTime();
+      const auto it = run.counters.find("rot_err");
+      if (it != run.counters.end()) rot_err_[name] = it->second.value;
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf(
+        "\nRatios of CPU times (same run). time/stream: this benchmark over the streaming "
+        "read; umeyama/this: Eigen::umeyama over this benchmark.\n");
+    std::printf("%-30s %10s %14s %14s %14s %12s\n", "benchmark", "N", "time/stream", "umeyama/this",
+                "solves/s", "rot_err");
+    for (Eigen::Index n : sizes()) {
+      const std::string suffix = "/" + std::to_string(n);
+      const double stream = lookup("stream" + suffix);
+      const double umeyama = lookup("umeyama" + suffix);
+      std::vector<std::string> names = {"moments", "umeyama"};
+      for (Method m : all_methods()) names.push_back(std::string("solve/") + method_name(m));
+      for (const std::string& name : names) {
+        const double t = lookup(name + suffix);
+        if (t <= 0) continue;
+        const auto err = rot_err_.find(name + suffix);
+        std::printf("%-30s %10lld %14.3f %14.2f %14.4g %12.3g\n", name.c_str(),
+                    static_cast<long long>(n), stream > 0 ? t / stream : 0.0,
+                    umeyama > 0 ? umeyama / t : 0.0, 1e9 / t,
+                    err == rot_err_.end() ? 0.0 : err->second);
+      }
+    }
+  }
+  static const std::vector<Eigen::Index>& sizes() {
+    static const std::vector<Eigen::Index> s = {4, 10, 100, 1000, 10000, 1000000};
+    return s;
+  }
+
+ private:
+  double lookup(const std::string& name) const {
+    const auto it = times_.find(name);
+    return it == times_.end() ? -1.0 : it->second;
+  }
+  std::map<std::string, double> times_;
+  std::map<std::string, double> rot_err_;
+  std::set<std::string> medians_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (Eigen::Index n : RatioReporter::sizes()) {
+    const std::string suffix = "/" + std::to_string(n);
+    benchmark::RegisterBenchmark(("stream" + suffix).c_str(), bm_stream, n)
+        ->Unit(benchmark::kNanosecond);
+    benchmark::RegisterBenchmark(("moments" + suffix).c_str(), bm_moments, n)
+        ->Unit(benchmark::kNanosecond);
+    benchmark::RegisterBenchmark(("umeyama" + suffix).c_str(), bm_umeyama, n)
+        ->Unit(benchmark::kNanosecond);
+    for (Method m : all_methods()) {
+      benchmark::RegisterBenchmark((std::string("solve/") + method_name(m) + suffix).c_str(),
+                                   bm_solve, m, n)
+          ->Unit(benchmark::kNanosecond);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
