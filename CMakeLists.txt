@@ -39,17 +39,21 @@ target_compile_options(georient_warnings INTERFACE
 if(GEORIENT_NATIVE)
   target_compile_options(georient_warnings INTERFACE -march=native)
 endif()
-
-add_subdirectory(lib)
-if(GEORIENT_BUILD_APPS)
-  add_subdirectory(apps)
-  add_subdirectory(tools)
-endif()
-if(GEORIENT_BUILD_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
-endif()
-if(GEORIENT_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
-  add_subdirectory(bench)
-endif()
-
+# Installable package: `cmake --install` puts the exported targets (georient::georient and its
+# modules), georientConfig.cmake, georientConfigVersion.cmake (SameMajorVersion) under
+# lib/cmake/georient and georient.pc under lib/pkgconfig (docs/LIBRARY.md).
+include(CMakePackageConfigHelpers)
+set(GEORIENT_GEOGRAPHICLIB_MODULE_DIR "/usr/share/cmake/geographiclib")  # as above, for the config
+set(GEORIENT_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/georient" CACHE STRING
+  "Where georientConfig.cmake is installed, relative to the prefix")
+install(EXPORT georientTargets NAMESPACE georient:: FILE georientTargets.cmake
+  DESTINATION ${GEORIENT_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/georientConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/georientConfig.cmake
+  INSTALL_DESTINATION ${GEORIENT_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/georientConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/georientConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/georientConfigVersion.cmake
+  DESTINATION ${GEORIENT_INSTALL_CMAKEDIR})
+include(cmake/georientPkgConfig.cmake)

@@ -6,6 +6,7 @@
 #include "georient/atomic_file.hpp"
 #include "georient/closed_form.hpp"
 #include "georient/error.hpp"
+#include "georient/qa_report.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient::cli {
@@ -15,8 +16,11 @@ struct SolveArgs {
   std::string model, control, model_frame = "local", control_frame = "local";
   std::string fit_frame = "auto", kind = "similarity", method, scale = "umeyama", weights = "unit";
   std::vector<std::string> check;
-  std::string json_out, transform_out;
+  std::string json_out, transform_out, html_out, svg_out, geojson_out;
   bool quiet = false;
+  bool refine = false, snoop = false, loo = false;
+  double robust = 0.0, sigma = 0.0, alpha = 0.001;
+  std::string loss = "squared";
 };
 
 void add_options(CLI::App& app, SolveArgs& a) {
@@ -44,7 +48,25 @@ void add_options(CLI::App& app, SolveArgs& a) {
       ->delimiter(',');
   s->add_option("--json", a.json_out, "Write the JSON report to this file (docs/JSON_REPORT.md)");
   s->add_option("--transform-out", a.transform_out, "Write the transform file that `apply` reads");
+  s->add_option("--report", a.html_out,
+                "Write a self-contained HTML QA report (residual map, charts, table)");
+  s->add_option("--plot", a.svg_out, "Write the horizontal residual vector map as SVG");
+  s->add_option("--geojson", a.geojson_out,
+                "Write control and check points with residuals as GeoJSON (WGS84, RFC 7946)");
   s->add_flag("--quiet", a.quiet, "Do not print the text report");
+  s->add_flag("--refine", a.refine,
+              "Ceres adjustment from the closed form with the files' sigmas as full covariances: "
+              "precision, chi-square test, w-tests");
+  s->add_flag("--snoop", a.snoop,
+              "Data snooping: remove the worst point and refit while Baarda's w-test rejects");
+  s->add_flag("--loo", a.loo, "Leave-one-out residual of every control point");
+  s->add_option("--robust", a.robust,
+                "RANSAC with this inlier threshold in metres, then an adjustment on the inliers");
+  s->add_option("--loss", a.loss,
+                "Robust loss of the adjustment: squared, huber:SCALE_M or cauchy:SCALE_M");
+  s->add_option("--alpha", a.alpha, "Significance of each w-test (default 0.001: |w| > 3.29)");
+  s->add_option("--sigma", a.sigma,
+                "A-priori sigma (m) of control points whose file has no sigma columns");
 }
 
 int run(const SolveArgs& a) {
@@ -85,6 +107,36 @@ int run(const SolveArgs& a) {
     throw UsageError("--weights: unknown value '" + a.weights + "' (unit, sigma)");
   }
   q.check_ids = split_ids(a.check);
+  AdjustmentRequest& adj = q.adjustment;
+  adj.refine = a.refine;
+  adj.snoop = a.snoop;
+  adj.leave_one_out = a.loo;
+  if (a.robust < 0.0 || (a.robust > 0.0 && a.snoop)) {
+    throw UsageError(a.robust < 0.0 ? "--robust: the threshold must be positive"
+                                    : "--robust and --snoop are alternatives");
+  }
+  if (a.robust > 0.0) adj.ransac_threshold_m = a.robust;
+  if (a.sigma < 0.0) throw UsageError("--sigma: must be positive");
+  if (a.sigma > 0.0) adj.apriori_sigma_m = a.sigma;
+  if (!(a.alpha > 0.0 && a.alpha < 0.5)) throw UsageError("--alpha: must be in (0, 0.5)");
+  adj.blunder_alpha = a.alpha;
+  if (a.loss != "squared") {
+    const auto colon = a.loss.find(':');
+    const std::string type = a.loss.substr(0, colon);
+    if (type != "huber" && type != "cauchy") {
+      throw UsageError("--loss: unknown loss '" + a.loss + "' (squared, huber:M, cauchy:M)");
+    }
+    adj.loss.type = type == "huber" ? LossType::kHuber : LossType::kCauchy;
+    try {
+      adj.loss.scale_m =
+          std::stod(a.loss.substr(colon == std::string::npos ? a.loss.size() : colon + 1));
+    } catch (const std::exception&) {
+      throw UsageError("--loss: '" + a.loss + "' needs a scale in metres, e.g. huber:0.05");
+    }
+    if (!(adj.loss.scale_m > 0.0)) throw UsageError("--loss: the scale must be positive");
+    if (a.snoop) throw UsageError("--snoop tests a least-squares adjustment: no --loss with it");
+    adj.refine = true;
+  }
   // Option combinations that cannot work are usage errors (exit 2), found before any file is read.
   if (q.kind == TransformKind::kAffine && q.method && *q.method != Method::kAffine) {
     throw UsageError(std::string("--kind affine needs --method affine, not ") +
@@ -108,12 +160,19 @@ int run(const SolveArgs& a) {
   if (report.ok() && !a.transform_out.empty()) {
     transform_json = transform_file_to_json(make_transform_file(report));
   }
-  if (!a.json_out.empty()) write_file_atomically(a.json_out, json);
-  if (!transform_json.empty()) write_file_atomically(a.transform_out, transform_json);
+  std::vector<std::pair<std::string, std::string>> outputs;
+  if (!a.html_out.empty()) outputs.emplace_back(a.html_out, html_report(report));
+  if (!a.svg_out.empty()) outputs.emplace_back(a.svg_out, residual_map_svg(report));
+  if (!a.geojson_out.empty()) outputs.emplace_back(a.geojson_out, geojson(report));
+  if (!a.json_out.empty()) outputs.emplace_back(a.json_out, json);
+  if (!transform_json.empty()) outputs.emplace_back(a.transform_out, transform_json);
+  write_files_atomically(outputs);  // all or none
   if (!a.quiet) std::cout << text;
   if (!report.ok()) {
     std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
-              << status_name(report.estimate.status) << ": " << report.estimate.reason
+              << (report.estimate.ok() ? report.adjustment_error
+                                       : std::string(status_name(report.estimate.status)) + ": " +
+                                             report.estimate.reason)
               << (a.transform_out.empty() ? "" : "; no transform file written") << '\n';
     return kExitUndetermined;
   }

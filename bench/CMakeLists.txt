@@ -34,3 +34,6 @@ if(GEORIENT_BUILD_TESTS)
   endif()
 endif()
 
+# Batch throughput (docs/BATCH.md): 10,000 generated jobs of 20 points at 1 and 2 threads.
+add_executable(batch_bench batch_bench.cpp)
+target_link_libraries(batch_bench PRIVATE georient_batch georient_warnings)

@@ -17,6 +17,11 @@ function(georient_module name)
     PRIVATE $<BUILD_INTERFACE:georient_warnings> ${ARG_PRIVATE_DEPS})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
   set_property(GLOBAL APPEND PROPERTY GEORIENT_MODULES ${name})
+  # Every module is installed and exported (georientTargets, namespace georient::).
+  install(TARGETS ${name} EXPORT georientTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
 configure_file(include/georient/version.hpp.in
@@ -46,11 +51,36 @@ georient_module(georient_refine
 # The jobs behind the command line (solve, apply): top layer, above geodesy and io.
 georient_module(georient_workflow
   SOURCES src/workflow.cpp src/report.cpp
-  PUBLIC_DEPS georient_core georient_geodesy georient_io
+  PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+
+# Batch processing: many solve jobs from a manifest, on a thread pool (batch.hpp).
+georient_module(georient_batch SOURCES src/batch.cpp
+  PUBLIC_DEPS georient_workflow PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+find_package(Threads REQUIRED)
+target_link_libraries(georient_batch PRIVATE Threads::Threads)
+
+# Survey QA outputs of a solve: HTML report, residual vector map (SVG), GeoJSON (qa_report.hpp).
+georient_module(georient_qa SOURCES src/qa_report.cpp
+  PUBLIC_DEPS georient_workflow PRIVATE_DEPS georient_geodesy fmt::fmt nlohmann_json::nlohmann_json)
 
 # The umbrella target users link: georient::georient.
 get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)
 add_library(georient INTERFACE)
 add_library(georient::georient ALIAS georient)
 target_link_libraries(georient INTERFACE ${_modules})
+
+# Installation: the modules (exported by georient_module), the umbrella, the public headers and
+# the generated version.hpp. The package files (config, version, pkg-config) are in the top
+# CMakeLists.txt.
+install(TARGETS georient EXPORT georientTargets)
+install(DIRECTORY include/georient DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/georient/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/georient)
+
+# Man pages (section 1) of the georient program, docs/man/ (owned by the QA/docs work; kept here
+# so the top CMakeLists.txt need not change — the lead may move this line).
+install(FILES ${PROJECT_SOURCE_DIR}/docs/man/georient.1 ${PROJECT_SOURCE_DIR}/docs/man/georient-solve.1
+  ${PROJECT_SOURCE_DIR}/docs/man/georient-apply.1 ${PROJECT_SOURCE_DIR}/docs/man/georient-batch.1
+  DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -10,7 +10,8 @@ mkdir -p "$out"
 cd "$root"
 set -x
 "$georient" solve sample_data/model.csv sample_data/control_geodetic.csv \
-  --control-frame geodetic --check CP1,CP2,CP3 \
-  --json "$out/report.json" --transform-out "$out/transform.json"
+  --control-frame geodetic --check CP1,CP2,CP3 --snoop \
+  --json "$out/report.json" --transform-out "$out/transform.json" \
+  --report "$out/report.html" --geojson "$out/points.geojson"
 "$georient" apply "$out/transform.json" sample_data/model_cloud.ply "$out/model_cloud_utm32n.ply" \
   --to utm:32N

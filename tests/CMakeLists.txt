@@ -11,15 +11,66 @@ endfunction()
 georient_add_test(transform_test transform_test.cpp)
 georient_add_test(moments_test moments_test.cpp)
 georient_add_test(closed_form_test closed_form_test.cpp)
+georient_add_test(icp_test icp_test.cpp)
+georient_add_test(geodesy_test geodesy_test.cpp)
 georient_add_test(atomic_file_test atomic_file_test.cpp)
 georient_add_test(point_cloud_test point_cloud_test.cpp)
 georient_add_test(transform_file_test transform_file_test.cpp)
 georient_add_test(helmert_test helmert_test.cpp)
-georient_add_test(geodesy_test geodesy_test.cpp)
-georient_add_test(coordinate_file_test coordinate_file_test.cpp)
 georient_add_test(refine_test refine_test.cpp)
-georient_add_test(adjustment_statistics_test adjustment_statistics_test.cpp)
-georient_add_test(robust_test robust_test.cpp)
 georient_add_test(workflow_test workflow_test.cpp)
 target_compile_definitions(workflow_test PRIVATE GEORIENT_SAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/sample_data")
-georient_add_test(icp_test icp_test.cpp)
+georient_add_test(coordinate_file_test coordinate_file_test.cpp)
+georient_add_test(adjustment_statistics_test adjustment_statistics_test.cpp)
+georient_add_test(robust_test robust_test.cpp)
+georient_add_test(batch_test batch_test.cpp)
+target_link_libraries(batch_test PRIVATE nlohmann_json::nlohmann_json)
+georient_add_test(qa_report_test qa_report_test.cpp)
+target_compile_definitions(qa_report_test PRIVATE GEORIENT_SAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/sample_data")
+target_link_libraries(qa_report_test PRIVATE nlohmann_json::nlohmann_json)
+# The installed package: install into a prefix in the build tree, build examples/consumer
+# against it, run it; check georient.pc (cmake/InstallTest.cmake).
+find_program(GEORIENT_PKG_CONFIG pkg-config)
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DCXX=${CMAKE_CXX_COMPILER}
+          -DPKG_CONFIG=${GEORIENT_PKG_CONFIG} -P ${PROJECT_SOURCE_DIR}/cmake/InstallTest.cmake)
+set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 900 RUN_SERIAL ON)
+# `georient batch` end to end on sample_data/: three control frames of the same block, and a
+# manifest with a missing file (exit code 1, the other jobs still done).
+if(TARGET georient_cli)
+  set(_batch_dir ${CMAKE_CURRENT_BINARY_DIR}/batch_cli)
+  file(WRITE ${_batch_dir}/sample.csv
+    "id,model,control,control_frame,check\n"
+    "geodetic,${PROJECT_SOURCE_DIR}/sample_data/model.csv,${PROJECT_SOURCE_DIR}/sample_data/control_geodetic.csv,geodetic,CP1;CP2;CP3\n"
+    "utm,${PROJECT_SOURCE_DIR}/sample_data/model.csv,${PROJECT_SOURCE_DIR}/sample_data/control_utm32n.csv,utm:32N,CP1;CP2;CP3\n"
+    "ecef,${PROJECT_SOURCE_DIR}/sample_data/model.csv,${PROJECT_SOURCE_DIR}/sample_data/control_ecef.csv,ecef,CP1;CP2;CP3\n")
+  file(WRITE ${_batch_dir}/missing.csv
+    "id,model,control\n"
+    "gone,${PROJECT_SOURCE_DIR}/sample_data/model.csv,no_such_control.csv\n"
+    "fine,${PROJECT_SOURCE_DIR}/sample_data/model.csv,${PROJECT_SOURCE_DIR}/sample_data/model.csv\n")
+  file(WRITE ${_batch_dir}/bad_manifest.csv "id,model,control\nx,m.csv\n")
+  add_test(NAME batch_cli_sample COMMAND georient_cli batch ${_batch_dir}/sample.csv --jobs 2)
+  set_tests_properties(batch_cli_sample PROPERTIES LABELS app
+    PASS_REGULAR_EXPRESSION "3 jobs: 3 solved, 0 undetermined, 0 error")
+  file(WRITE ${_batch_dir}/line.csv "id,x,y,z\na,0,0,0\nb,1,1,1\nc,2,2,2\nd,3,3,3\n")
+  file(WRITE ${_batch_dir}/undetermined.csv
+    "id,model,control\n"
+    "line,line.csv,line.csv\n"
+    "fine,${PROJECT_SOURCE_DIR}/sample_data/model.csv,${PROJECT_SOURCE_DIR}/sample_data/model.csv\n")
+  # Exit codes: 1 when any job had bad input, else 3 when any was undetermined.
+  add_test(NAME batch_cli_missing_file_exit_1
+    COMMAND sh -c "\"$<TARGET_FILE:georient_cli>\" batch --quiet ${_batch_dir}/missing.csv; test $? -eq 1")
+  add_test(NAME batch_cli_undetermined_exit_3
+    COMMAND sh -c "\"$<TARGET_FILE:georient_cli>\" batch --quiet ${_batch_dir}/undetermined.csv; test $? -eq 3")
+  set_tests_properties(batch_cli_missing_file_exit_1 batch_cli_undetermined_exit_3 PROPERTIES
+    LABELS app)
+  add_test(NAME batch_cli_missing_file_reported
+    COMMAND georient_cli batch ${_batch_dir}/missing.csv --summary ${_batch_dir}/missing-reported)
+  set_tests_properties(batch_cli_missing_file_reported PROPERTIES LABELS app
+    PASS_REGULAR_EXPRESSION "gone error: .*no_such_control.csv")
+  add_test(NAME batch_cli_bad_manifest COMMAND georient_cli batch ${_batch_dir}/bad_manifest.csv)
+  set_tests_properties(batch_cli_bad_manifest PROPERTIES LABELS app
+    PASS_REGULAR_EXPRESSION "bad_manifest.csv:2: 2 fields, but the header on line 1 has 3")
+endif()
+add_subdirectory(cli)

@@ -97,8 +97,9 @@ int main(int argc, char** argv) {
     std::ostringstream model, geo, grid, ecef;
     const char* header =
         "# Sample UAV block, made by tools/make_sample_data.cpp; truth in sample_data/README.md\n";
-    model << header << "# model coordinates (arbitrary photogrammetric frame, model units)\n"
-          << "id,x,y,z\n";
+    model << header
+          << "# model coordinates (arbitrary photogrammetric frame, model units) and their sigma\n"
+          << "id,x,y,z,sigma\n";
     geo << header << "# WGS84 geodetic: latitude, longitude (degrees), ellipsoidal height (m);\n"
         << "# sigmas in metres (north, east, up)\nid,lat,lon,h,slat,slon,sh\n";
     grid << header << "# UTM zone 32N on WGS84: easting, northing, ellipsoidal height (m)\n"
@@ -115,7 +116,7 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d llh = georient::from_ecef(geodetic, x);
       const Eigen::Vector3d enh = georient::from_ecef(utm, x);
       model << ids[i] << ',' << fixed(m(0), 6) << ',' << fixed(m(1), 6) << ',' << fixed(m(2), 6)
-            << '\n';
+            << ',' << fixed(kModelSigma / kScale, 7) << '\n';
       geo << ids[i] << ',' << fixed(llh(0), 10) << ',' << fixed(llh(1), 10) << ','
           << fixed(llh(2), 4) << ',' << kSurveySigmaH << ',' << kSurveySigmaH << ','
           << kSurveySigmaU << '\n';

@@ -212,6 +212,15 @@ void write_file_atomically(const std::string& path, std::string_view contents) {
   out.commit();
 }
 
+void write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicOutputFile>> outs;
+  for (const auto& [path, contents] : files) {
+    outs.push_back(std::make_unique<AtomicOutputFile>(path));
+    outs.back()->stream().write(contents.data(), static_cast<std::streamsize>(contents.size()));
+  }
+  for (auto& out : outs) out->commit();
+}
+
 void remove_pending_temporaries() noexcept {
   for (auto& slot : g_slots) {
     if (slot.state.load() == 2) ::unlink(slot.path);

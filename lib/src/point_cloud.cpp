@@ -1,5 +1,7 @@
 #include "georient/point_cloud.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -870,7 +872,14 @@ std::int64_t transform_point_cloud(const std::string& input_path, const std::str
                                    const std::function<void(Eigen::Matrix3Xd& xyz)>& map_chunk,
                                    const PointCloudOptions& options) {
   if (options.chunk_size < 1) throw Error("transform_point_cloud: chunk_size must be >= 1");
-  if (input_path == output_path) {
+  // The same file under two spellings (d/in.ply, d/./in.ply, a link) must be caught too: the
+  // rename would replace the input while it is being read. Compare device and inode.
+  struct stat in_stat {
+  }, out_stat{};
+  const bool same_inode = ::stat(input_path.c_str(), &in_stat) == 0 &&
+                          ::stat(output_path.c_str(), &out_stat) == 0 &&
+                          in_stat.st_dev == out_stat.st_dev && in_stat.st_ino == out_stat.st_ino;
+  if (input_path == output_path || same_inode) {
     throw Error("transform_point_cloud: input and output are the same file: " + input_path);
   }
   const PointCloudFormat in_format = resolve_input(input_path, options.input_format);

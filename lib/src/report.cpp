@@ -2,6 +2,7 @@
 // docs/JSON_REPORT.md; keep the two in step.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -50,6 +51,102 @@ void summary_lines(std::string& out, const char* label, const ResidualSummary& s
                      s.rms_vertical, s.rms_3d);
 }
 
+const char* use_name(const PointResidual& p) {
+  return p.check ? "check" : (p.rejected ? "rejected" : "control");
+}
+
+const char* loss_name(LossType t) {
+  switch (t) {
+    case LossType::kSquared:
+      return "squared";
+    case LossType::kHuber:
+      return "huber";
+    case LossType::kCauchy:
+      return "cauchy";
+  }
+  return "squared";
+}
+
+void certificate_text(std::string& out, const char* title, const OptimalityCertificate& c) {
+  out += fmt::format(
+      "  {}\n    cost {:.6g} -> {:.6g} (relative decrease {:.3g}), gradient max-norm {:.3g} -> "
+      "{:.3g}\n    relative gradient {:.3g} -> {:.3g}; {} iterations, {}\n",
+      title, c.initial_cost, c.final_cost, c.relative_cost_decrease, c.initial_gradient_max_norm,
+      c.final_gradient_max_norm, c.initial_relative_gradient, c.final_relative_gradient,
+      c.iterations, c.termination);
+}
+
+// Certificate, refinement, precision, snooping, RANSAC: what the closed form alone cannot say.
+void adjustment_text(std::string& out, const SolveReport& r) {
+  if (r.certificate) {
+    out += "\nOptimality (Ceres from the closed form, same weights)\n";
+    certificate_text(out, "certificate", *r.certificate);
+  }
+  if (!r.refinement) return;
+  const RefineResult& f = *r.refinement;
+  const AdjustmentRequest& a = r.request.adjustment;
+  out += fmt::format(
+      "\nAdjustment ({} model, {} loss{}, {} a-priori sigmas)\n",
+      transform_model_name(f.transform.model), loss_name(a.loss.type),
+      a.loss.type == LossType::kSquared ? std::string() : fmt::format(" {:.3g} m", a.loss.scale_m),
+      r.apriori_sigmas ? "with" : "without (unit weights)");
+  certificate_text(out, "refinement", f.certificate);
+  if (f.transform.model != TransformModel::kAffine) {
+    const SimilarityTransform& t = f.transform.similarity;
+    out += fmt::format("  scale {:.12f}; translation {:.4f} {:.4f} {:.4f}\n", t.scale,
+                       t.translation(0), t.translation(1), t.translation(2));
+    if (t.rotation.determinant() > 0.0) {
+      const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(t.rotation);
+      out += fmt::format("  omega phi kappa {:.8f} {:.8f} {:.8f} deg\n", opk.omega * kRadToDeg,
+                         opk.phi * kRadToDeg, opk.kappa * kRadToDeg);
+    }
+  }
+  if (f.statistics && f.statistics->usable) {
+    const AdjustmentStatistics& st = *f.statistics;
+    out += fmt::format(
+        "  n {} points, u {} parameters, redundancy {}; sigma0 {:.4f} (sigma0^2 {:.4f})\n",
+        st.num_points, st.num_parameters, st.redundancy, st.sigma0, st.variance_factor);
+    if (f.transform.model != TransformModel::kAffine) {
+      out += fmt::format(
+          "  precision (a posteriori): translation at the model centroid {:.4f} {:.4f} {:.4f} m;\n"
+          "    rotation about x y z {:.2f} {:.2f} {:.2f} arc-seconds",
+          st.translation_sd_m(0), st.translation_sd_m(1), st.translation_sd_m(2),
+          st.rotation_sd_arcsec(0), st.rotation_sd_arcsec(1), st.rotation_sd_arcsec(2));
+      out += f.transform.model == TransformModel::kSimilarity
+                 ? fmt::format("; scale {:.2f} ppm\n", st.scale_sd_ppm)
+                 : std::string("\n");
+    }
+    if (r.apriori_sigmas) {
+      out += fmt::format(
+          "  global test: vTPv = {:.3f} in [{:.3f}, {:.3f}] (chi-square, {} dof, alpha {}): {}\n",
+          st.weighted_square_sum, st.chi2_lower, st.chi2_upper, st.redundancy, st.global_alpha,
+          st.global_test_passed ? "passed" : "FAILED");
+      out += fmt::format(
+          "  w-test: alpha0 {}, critical {:.2f}: {}\n", st.blunder_alpha, st.blunder_critical,
+          st.any_rejected ? "a point is rejected (see |w|max)" : "no point rejected");
+    } else {
+      out +=
+          "  (no a-priori sigmas: the global test and the w-test are not meaningful; give sigma "
+          "columns or --sigma)\n";
+    }
+  }
+  if (r.snooping) {
+    out += fmt::format("  data snooping: {} removal(s)\n", r.snooping->removals.size());
+  }
+  if (r.ransac) {
+    out +=
+        fmt::format("  RANSAC: {} inliers, {} samples (bound {}), seed {}\n", r.ransac->num_inliers,
+                    r.ransac->iterations, r.ransac->required_iterations, r.ransac->seed);
+  }
+  for (const PointResidual& p : r.points) {
+    if (!p.rejected) continue;
+    out += p.removal_order > 0
+               ? fmt::format("  rejected: {} (removal {}, test statistic {:.2f} > {:.2f})\n", p.id,
+                             p.removal_order, p.removal_statistic, p.removal_critical)
+               : fmt::format("  rejected: {} (outside the RANSAC threshold)\n", p.id);
+  }
+}
+
 nlohmann::json to_json(const Eigen::Vector3d& v) { return {v(0), v(1), v(2)}; }
 nlohmann::json to_json(const Eigen::Matrix3d& m) {
   return {to_json(Eigen::Vector3d(m.row(0))), to_json(Eigen::Vector3d(m.row(1))),
@@ -63,6 +160,85 @@ nlohmann::json to_json(const ResidualSummary& s) {
           {"rms_3d", s.rms_3d},
           {"largest_id", s.largest_id},
           {"largest", s.largest}};
+}
+
+nlohmann::json to_json(const OptimalityCertificate& c) {
+  return {{"initial_cost", c.initial_cost},
+          {"final_cost", c.final_cost},
+          {"relative_cost_decrease", c.relative_cost_decrease},
+          {"initial_gradient_max_norm", c.initial_gradient_max_norm},
+          {"final_gradient_max_norm", c.final_gradient_max_norm},
+          {"initial_relative_gradient", c.initial_relative_gradient},
+          {"final_relative_gradient", c.final_relative_gradient},
+          {"iterations", c.iterations},
+          {"termination", c.termination}};
+}
+
+// NaN (a parameter the model does not have) is written as null.
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json numbers(const Eigen::Vector3d& v) {
+  return {number(v(0)), number(v(1)), number(v(2))};
+}
+
+nlohmann::json adjustment_json(const SolveReport& r) {
+  using nlohmann::json;
+  const RefineResult& f = *r.refinement;
+  const AdjustmentRequest& a = r.request.adjustment;
+  json j;
+  j["model"] = transform_model_name(f.transform.model);
+  j["loss"] = {{"type", loss_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
+  j["apriori_sigmas"] = r.apriori_sigmas;
+  j["certificate"] = to_json(f.certificate);
+  if (f.transform.model == TransformModel::kAffine) {
+    j["linear"] = to_json(f.transform.affine.linear);
+    j["translation"] = to_json(f.transform.affine.translation);
+  } else {
+    j["scale"] = f.transform.similarity.scale;
+    j["rotation"] = to_json(f.transform.similarity.rotation);
+    j["translation"] = to_json(f.transform.similarity.translation);
+  }
+  if (f.statistics && f.statistics->usable) {
+    const AdjustmentStatistics& st = *f.statistics;
+    json s;
+    s["num_points"] = st.num_points;
+    s["num_parameters"] = st.num_parameters;
+    s["redundancy"] = st.redundancy;
+    s["weighted_square_sum"] = st.weighted_square_sum;
+    s["variance_factor"] = st.variance_factor;
+    s["sigma0"] = st.sigma0;
+    s["translation_sd_m"] = numbers(st.translation_sd_m);
+    s["origin_translation_sd_m"] = numbers(st.origin_translation_sd_m);
+    s["rotation_sd_arcsec"] = numbers(st.rotation_sd_arcsec);
+    s["scale_sd_ppm"] = number(st.scale_sd_ppm);
+    s["parameter_names"] = st.parameter_names;
+    json corr = json::array();
+    for (Eigen::Index i = 0; i < st.correlation.rows(); ++i) {
+      json row = json::array();
+      for (Eigen::Index k = 0; k < st.correlation.cols(); ++k)
+        row.push_back(number(st.correlation(i, k)));
+      corr.push_back(row);
+    }
+    s["correlation"] = corr;
+    if (r.apriori_sigmas) {
+      s["global_test"] = {{"alpha", st.global_alpha},
+                          {"chi2_lower", st.chi2_lower},
+                          {"chi2_upper", st.chi2_upper},
+                          {"passed", st.global_test_passed}};
+      s["w_test"] = {{"alpha0", st.blunder_alpha},
+                     {"critical", st.blunder_critical},
+                     {"any_rejected", st.any_rejected}};
+    }
+    j["statistics"] = s;
+  }
+  if (r.snooping) j["snooping"] = {{"removals", r.snooping->removals.size()}};
+  if (r.ransac) {
+    j["ransac"] = {{"inliers", r.ransac->num_inliers},
+                   {"iterations", r.ransac->iterations},
+                   {"required_iterations", r.ransac->required_iterations},
+                   {"seed", r.ransac->seed},
+                   {"threshold_m", a.ransac_threshold_m.value_or(0.0)}};
+  }
+  return j;
 }
 
 }  // namespace
@@ -84,6 +260,7 @@ std::string format_text_report(const SolveReport& r) {
                   r.control_summary.count ? r.control_summary.count : d.num_points,
                   r.check_summary.count, q.weighting == Weighting::kSigma ? "1/sigma^2" : "unit");
   out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.reason);
+  if (!r.adjustment_error.empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error);
   if (!r.only_in_model.empty()) {
     out += fmt::format("  not in control ({}, unused): {}\n", r.only_in_model.size(),
                        fmt::join(r.only_in_model, " "));
@@ -135,13 +312,29 @@ std::string format_text_report(const SolveReport& r) {
       if (auto step = proj_step(r, c)) out += fmt::format("  PROJ         {}\n", *step);
     }
 
+    adjustment_text(out, r);
     out += fmt::format("\nResiduals  v = control - fitted model, m ({})\n", axis_names(r));
-    out += fmt::format("  {:<12} {:<7} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "id", "use", "v1", "v2",
+    const bool tests = std::any_of(r.points.begin(), r.points.end(),
+                                   [](const PointResidual& p) { return p.w_max.has_value(); });
+    const bool loo = !r.leave_one_out.empty();
+    out += fmt::format("  {:<12} {:<8} {:>9} {:>9} {:>9} {:>9} {:>9}", "id", "use", "v1", "v2",
                        "v3", "horiz", "3-D");
+    if (tests) out += fmt::format(" {:>7} {:>6}", "|w|max", "r_i");
+    if (loo) out += fmt::format(" {:>9}", "LOO 3-D");
+    out += "\n";
     for (const PointResidual& p : r.points) {
-      out += fmt::format("  {:<12} {:<7} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}\n", p.id,
-                         p.check ? "check" : "control", p.residual_enu(0), p.residual_enu(1),
-                         p.residual_enu(2), p.horizontal(), p.norm());
+      out += fmt::format("  {:<12} {:<8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}", p.id,
+                         use_name(p), p.residual_enu(0), p.residual_enu(1), p.residual_enu(2),
+                         p.horizontal(), p.norm());
+      if (tests) {
+        out += p.w_max ? fmt::format(" {:>7.2f} {:>6.2f}", *p.w_max, p.redundancy.value_or(0.0))
+                       : fmt::format(" {:>7} {:>6}", "-", "-");
+      }
+      if (loo) {
+        out += p.loo_residual_enu ? fmt::format(" {:>9.4f}", p.loo_residual_enu->norm())
+                                  : fmt::format(" {:>9}", "-");
+      }
+      out += "\n";
     }
     out += fmt::format("\nRMS (m)       n  {:>8} {:>8} {:>8}   {:>8} {:>8} {:>8}\n", "v1", "v2",
                        "v3", "horiz", "vert", "3-D");
@@ -184,6 +377,7 @@ std::string format_json_report(const SolveReport& r) {
   j["status"] = status_name(r.estimate.status);
   j["usable"] = r.ok();
   j["reason"] = r.estimate.reason;
+  if (!r.adjustment_error.empty()) j["adjustment_error"] = r.adjustment_error;
   j["only_in_model"] = r.only_in_model;
   j["only_in_control"] = r.only_in_control;
   j["check_ids"] = q.check_ids;
@@ -203,7 +397,7 @@ std::string format_json_report(const SolveReport& r) {
     if (orthogonal_kind(r)) {
       const SimilarityTransform& s = r.estimate.similarity;
       t["scale"] = s.scale;
-      t["scale_ppm"] = (s.scale - 1.0) * 1e6;
+      if (std::abs(s.scale - 1.0) < 0.01) t["scale_ppm"] = (s.scale - 1.0) * 1e6;  // Helmert scales
       t["rotation"] = to_json(s.rotation);
       if (s.rotation.determinant() > 0.0) {
         const Eigen::Quaterniond qu = quaternion_from_rotation(s.rotation);
@@ -235,9 +429,21 @@ std::string format_json_report(const SolveReport& r) {
                      {"residual_fit_frame", to_json(p.residual_fit)},
                      {"residual_enu", to_json(p.residual_enu)},
                      {"horizontal", p.horizontal()},
-                     {"norm_3d", p.norm()}});
+                     {"norm_3d", p.norm()},
+                     {"rejected", p.rejected}});
+      json& pj = pts.back();
+      if (p.w_max) pj["w_max"] = *p.w_max;
+      if (p.redundancy) pj["redundancy_number"] = *p.redundancy;
+      if (p.loo_residual_enu) pj["loo_residual_enu"] = to_json(*p.loo_residual_enu);
+      if (p.removal_order > 0) {
+        pj["removal"] = {{"order", p.removal_order},
+                         {"statistic", p.removal_statistic},
+                         {"critical", p.removal_critical}};
+      }
     }
     j["points"] = pts;
+    if (r.certificate) j["certificate"] = to_json(*r.certificate);
+    if (r.refinement) j["adjustment"] = adjustment_json(r);
     j["summary"] = {{"control", to_json(r.control_summary)}, {"check", to_json(r.check_summary)}};
   }
   return j.dump(2) + "\n";

@@ -77,7 +77,7 @@ ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool chec
   ResidualSummary s;
   Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
   for (const PointResidual& r : residuals) {
-    if (r.check != check_points) continue;
+    if (r.check != check_points || r.rejected) continue;
     ++s.count;
     sum_sq += r.residual_enu.cwiseAbs2();
     if (r.norm() > s.largest || s.largest_id.empty()) {
@@ -93,6 +93,129 @@ ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool chec
   s.rms_3d = std::sqrt(mean_sq.sum());
   return s;
 }
+
+namespace {
+
+bool all_present(const std::vector<std::optional<Eigen::Matrix3d>>& covariances) {
+  return !covariances.empty() && std::all_of(covariances.begin(), covariances.end(),
+                                             [](const auto& c) { return c.has_value(); });
+}
+
+TransformModel model_of(TransformKind kind) {
+  switch (kind) {
+    case TransformKind::kRigid:
+      return TransformModel::kRigid;
+    case TransformKind::kSimilarity:
+      return TransformModel::kSimilarity;
+    case TransformKind::kAffine:
+      return TransformModel::kAffine;
+  }
+  return TransformModel::kSimilarity;
+}
+
+// Beyond the closed form: the observations with their covariances in the fit frame, then RANSAC,
+// snooping or a plain refinement, and leave-one-out. Fills report.refinement & co and marks the
+// control points that RANSAC or snooping rejected.
+void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
+            const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target,
+            const Eigen::VectorXd& weights, const SolveOptions& options, SolveReport& report,
+            std::vector<bool>& rejected) {
+  const AdjustmentRequest& a = req.adjustment;
+  const Eigen::Index n = source.cols();
+  Observations obs;
+  obs.source = source;
+  obs.target = target;
+  const bool control_sigmas = all_present(matched.target_covariance);
+  report.apriori_sigmas = control_sigmas || a.apriori_sigma_m.has_value();
+  if (a.snoop && !report.apriori_sigmas) {
+    throw Error(req.control_path +
+                ": --snoop tests residuals against a-priori sigmas, but the file has no sigma "
+                "columns (add them, or give --sigma METRES)");
+  }
+  if (report.apriori_sigmas) {
+    // Control covariances into the fit frame: C_fit = G J C J^T G^T, J = d(ecef)/d(coords) of the
+    // control frame, G the ECEF -> fit rotation (identity for ECEF; none when fitting in the
+    // control frame itself).
+    std::optional<LocalTangentFrame> fit_enu;
+    if (fit.kind == FrameKind::kEnu && fit != req.control_frame) fit_enu.emplace(fit);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto& file_cov = matched.target_covariance[static_cast<std::size_t>(i)];
+      Eigen::Matrix3d c =
+          file_cov ? *file_cov
+                   : Eigen::Matrix3d(a.apriori_sigma_m.value_or(1.0) *
+                                     a.apriori_sigma_m.value_or(1.0) * Eigen::Matrix3d::Identity());
+      if (fit != req.control_frame) {
+        const Eigen::Matrix3d j = ecef_jacobian(req.control_frame, matched.target.col(i));
+        c = j * c * j.transpose();
+        if (fit_enu) c = fit_enu->rotation() * c * fit_enu->rotation().transpose();
+      }
+      obs.target_covariances.push_back(0.5 * (c + c.transpose()));
+    }
+    obs.weights = (weights.array() > 0.0).cast<double>().matrix();  // C_i = Sigma_i / w_i
+  } else {
+    obs.weights = weights;
+  }
+  if (all_present(matched.source_covariance)) {  // errors in both sets: model sigmas, model units
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Matrix3d c = *matched.source_covariance[static_cast<std::size_t>(i)];
+      if (req.model_frame.kind == FrameKind::kGeodetic) {
+        const Eigen::Matrix3d j = ecef_jacobian(req.model_frame, matched.source.col(i));
+        c = j * c * j.transpose();
+      }
+      obs.source_covariances.push_back(c);
+    }
+  }
+
+  RefineOptions refine_options;
+  refine_options.model = model_of(req.kind);
+  refine_options.loss = a.loss;
+  refine_options.statistics.blunder_alpha = a.blunder_alpha;
+  auto mark_rejected = [&](const std::vector<bool>& kept) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (weights(i) > 0.0 && !kept[static_cast<std::size_t>(i)]) {
+        rejected[static_cast<std::size_t>(i)] = true;
+        obs.weights(i) = 0.0;
+      }
+    }
+  };
+  if (a.ransac_threshold_m) {
+    RansacOptions ro;
+    ro.method = report.method;
+    ro.solve = options;
+    ro.threshold_m = *a.ransac_threshold_m;
+    ro.seed = a.ransac_seed;
+    ro.refine = refine_options;
+    report.ransac = ransac(obs, ro);
+    if (!report.ransac->usable) {
+      report.adjustment_error = "RANSAC: " + report.ransac->reason;
+      return;
+    }
+    mark_rejected(report.ransac->inliers);
+    report.refinement = report.ransac->refined;
+  } else if (a.snoop) {
+    SnoopOptions so;
+    so.method = report.method;
+    so.solve = options;
+    so.refine = refine_options;
+    report.snooping = snoop(obs, so);
+    if (!report.snooping->usable) {
+      report.adjustment_error = "data snooping: " + report.snooping->reason;
+      return;
+    }
+    mark_rejected(report.snooping->kept);
+    report.refinement = report.snooping->final_adjustment;
+  } else if (a.refine) {
+    report.refinement = refine(obs, report.estimate, refine_options);
+  }
+  if (report.refinement && !report.refinement->usable) {
+    report.adjustment_error = "refinement: " + report.refinement->reason;
+    report.refinement.reset();
+    return;
+  }
+  if (a.leave_one_out) report.leave_one_out = leave_one_out(obs, report.method, options);
+}
+
+}  // namespace
 
 SolveReport run_solve(const SolveRequest& req) {
   if (req.kind == TransformKind::kAffine && req.method && *req.method != Method::kAffine) {
@@ -130,7 +253,13 @@ SolveReport run_solve(const SolveRequest& req) {
   Eigen::Matrix3Xd control_ecef(3, n);
   if (tied) {
     for (Eigen::Index i = 0; i < n; ++i) {
-      control_ecef.col(i) = to_ecef(req.control_frame, matched.target.col(i));
+      try {
+        control_ecef.col(i) = to_ecef(req.control_frame, matched.target.col(i));
+      } catch (const Error& e) {  // say where: the frame conversion knows no file
+        throw Error(req.control_path + ":" +
+                    std::to_string(matched.target_line[static_cast<std::size_t>(i)]) + ": point '" +
+                    matched.ids[static_cast<std::size_t>(i)] + "': " + e.what());
+      }
     }
   }
   Eigen::Matrix3Xd fit_ecef(3, 0);
@@ -153,7 +282,13 @@ SolveReport run_solve(const SolveRequest& req) {
   Eigen::Matrix3Xd source(3, n), target(3, n);
   Eigen::VectorXd weights(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    source.col(i) = model_cartesian(req.model_frame, matched.source.col(i));
+    try {
+      source.col(i) = model_cartesian(req.model_frame, matched.source.col(i));
+    } catch (const Error& e) {
+      throw Error(req.model_path + ":" +
+                  std::to_string(matched.source_line[static_cast<std::size_t>(i)]) + ": point '" +
+                  matched.ids[static_cast<std::size_t>(i)] + "': " + e.what());
+    }
     if (fit == req.control_frame) {
       target.col(i) = matched.target.col(i);
     } else if (fit.kind == FrameKind::kEcef) {
@@ -179,30 +314,70 @@ SolveReport run_solve(const SolveRequest& req) {
   options.scale = req.kind == TransformKind::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
   report.estimate = solve(report.method, source, target, weights, options);
   if (!report.estimate.ok()) return report;
+  if (req.adjustment.snoop && req.adjustment.ransac_threshold_m) {
+    throw Error("--snoop and --robust are alternatives: RANSAC already rejects the outliers");
+  }
 
-  const AffineTransform f = report.estimate.affine;
+  if (req.certify) {
+    Observations plain;  // the closed form's own problem: same points, same scalar weights
+    plain.source = source;
+    plain.target = target;
+    plain.weights = weights;
+    RefineOptions certify_options;
+    certify_options.model = model_of(req.kind);
+    certify_options.compute_statistics = false;
+    const RefineResult c = refine(plain, report.estimate, certify_options);
+    if (c.usable) report.certificate = c.certificate;
+  }
+  std::vector<bool> rejected(static_cast<std::size_t>(n), false);
+  if (req.adjustment.any()) {
+    adjust(req, matched, fit, source, target, weights, options, report, rejected);
+  }
+
+  const AffineTransform f = report.fit_from_model();
+  const AdjustmentStatistics* stats =
+      report.refinement && report.refinement->statistics && report.refinement->statistics->usable
+          ? &*report.refinement->statistics
+          : nullptr;
+  // A residual vector in the fit frame, into the horizon of point i itself: back to an ECEF
+  // vector, then its own ENU axes (local and grid fits keep their axes: x, y horizontal).
+  auto to_enu = [&](Eigen::Index i, const Eigen::Vector3d& v) -> Eigen::Vector3d {
+    if (!fit_enu && fit.kind != FrameKind::kEcef) return v;
+    const Eigen::Vector3d v_ecef =
+        fit_enu ? Eigen::Vector3d(fit_enu->rotation().transpose() * v) : v;
+    const Eigen::Vector3d llh = from_ecef(Frame::geodetic(req.control_frame.ellipsoid),
+                                          Eigen::Vector3d(control_ecef.col(i)));
+    return enu_from_ecef_rotation(llh(0), llh(1)) * v_ecef;
+  };
   for (Eigen::Index i = 0; i < n; ++i) {
     PointResidual r;
     const std::size_t k = static_cast<std::size_t>(i);
     r.id = matched.ids[k];
     r.check = checks.count(r.id) > 0;
-    r.weight = weights(i);
+    r.rejected = rejected[k];
+    r.weight = r.rejected ? 0.0 : weights(i);
     r.model_line = matched.source_line[k];
     r.control_line = matched.target_line[k];
     r.model = matched.source.col(i);
     r.control = target.col(i);
     r.fitted = f * Eigen::Vector3d(source.col(i));
     r.residual_fit = r.control - r.fitted;
-    if (fit_enu || fit.kind == FrameKind::kEcef) {
-      // Into the horizon of the point itself: back to an ECEF vector, then its own ENU axes.
-      const Eigen::Vector3d v_ecef =
-          fit_enu ? Eigen::Vector3d(fit_enu->rotation().transpose() * r.residual_fit)
-                  : r.residual_fit;
-      const Eigen::Vector3d llh = from_ecef(Frame::geodetic(req.control_frame.ellipsoid),
-                                            Eigen::Vector3d(control_ecef.col(i)));
-      r.residual_enu = enu_from_ecef_rotation(llh(0), llh(1)) * v_ecef;
-    } else {
-      r.residual_enu = r.residual_fit;  // local or grid axes: (x, y) horizontal, z vertical
+    r.residual_enu = to_enu(i, r.residual_fit);
+    if (stats && stats->points[k].used) {
+      r.w_max = stats->points[k].w_max;
+      r.redundancy = stats->points[k].redundancy_number;
+    }
+    if (report.snooping) {
+      const auto& removals = report.snooping->removals;
+      for (std::size_t j = 0; j < removals.size(); ++j) {
+        if (removals[j].index != i) continue;
+        r.removal_order = static_cast<int>(j + 1);
+        r.removal_statistic = removals[j].w;
+        r.removal_critical = removals[j].critical;
+      }
+    }
+    if (k < report.leave_one_out.size() && report.leave_one_out[k].usable) {
+      r.loo_residual_enu = to_enu(i, report.leave_one_out[k].residual);
     }
     report.points.push_back(std::move(r));
   }
@@ -218,15 +393,15 @@ TransformFile make_transform_file(const SolveReport& report) {
   TransformFile t;
   t.kind = report.request.kind;
   if (t.kind == TransformKind::kAffine) {
-    t.affine = report.estimate.affine;
+    t.affine = report.fit_from_model();
   } else {
-    t.similarity = report.estimate.similarity;
-    t.reflection = report.estimate.similarity.rotation.determinant() < 0.0;
+    t.similarity = report.final_similarity();
+    t.reflection = t.similarity.rotation.determinant() < 0.0;
   }
   t.source_frame = to_string(report.request.model_frame);
   t.target_frame = to_string(report.request.control_frame);
   t.fit_frame = to_string(report.fit_frame);
-  t.method = method_name(report.method);
+  t.method = std::string(method_name(report.method)) + (report.refinement ? "+refined" : "");
   t.created_by = "georient " GEORIENT_VERSION;
   return t;
 }

@@ -28,6 +28,8 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace georient {
 
@@ -66,6 +68,12 @@ class AtomicOutputFile {
 
 /// Replaces `path` atomically by `contents` (see AtomicOutputFile). Throws georient::Error.
 void write_file_atomically(const std::string& path, std::string_view contents);
+
+/// Writes several files as one step: every temporary is created and written first, and only
+/// when all succeeded are they renamed, in order. A bad path or a write error therefore leaves
+/// none of the outputs changed (only a failing rename, after the first, could leave a mix).
+/// Each pair is (path, contents). Throws georient::Error.
+void write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// Unlinks the temporaries of every AtomicOutputFile not yet committed or destroyed. Only calls
 /// unlink(2) on preallocated names, so it is async-signal-safe; for use in a signal handler

@@ -11,7 +11,12 @@
 //   3. model coordinates are used as read (geodetic model coordinates are first turned into ECEF);
 //   4. fit `fit = s * R * model + t` (or `A * model + t`) with a closed form, control points only:
 //      check points are left out and reported separately, as photogrammetric QA does;
-//   5. residuals v = control - fitted model, per point, in the fit frame and as (dE, dN, dU) in
+//   5. optionally (AdjustmentRequest) go beyond the closed form: a Ceres refinement that certifies
+//      the closed form and adds precision and blunder tests, using the files' sigmas as full
+//      covariances in the fit frame (errors in both sets when the model has sigmas too); data
+//      snooping or RANSAC, which reject points; leave-one-out residuals. The final transform is
+//      the refined one when a refinement ran;
+//   6. residuals v = control - fitted model, per point, in the fit frame and as (dE, dN, dU) in
 //      the local horizon of each point (for local control frames: x, y horizontal, z vertical;
 //      for a grid fit: grid easting, northing and height differences).
 //
@@ -19,6 +24,7 @@
 // cannot determine the transform returns a report whose estimate is not usable (status, reason).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +32,8 @@
 #include "georient/closed_form.hpp"
 #include "georient/coordinate_file.hpp"
 #include "georient/geodesy.hpp"
+#include "georient/refine.hpp"
+#include "georient/robust.hpp"
 #include "georient/transform_file.hpp"
 
 namespace georient {
@@ -49,6 +57,23 @@ enum class Weighting {
            ///< point's sigmas (metres); a control point without sigmas is an Error
 };
 
+/// What to do beyond the closed form (all off by default). Precision and blunder tests need
+/// a-priori sigmas: from the control file's sigma columns, or `apriori_sigma_m`.
+struct AdjustmentRequest {
+  bool refine = false;  ///< Ceres refinement, certificate, precision, w-tests
+  bool snoop = false;   ///< data snooping: drop the worst point, refit, while the w-test rejects
+  bool leave_one_out = false;  ///< each control point's residual when left out of the fit
+  /// RANSAC inlier threshold in metres (the minimal closed form on random samples), then a
+  /// refinement on the inliers. Not together with `snoop`.
+  std::optional<double> ransac_threshold_m;
+  std::uint64_t ransac_seed = 42;
+  RobustLoss loss;               ///< robust loss of the refinement (Huber, Cauchy; scale in metres)
+  double blunder_alpha = 0.001;  ///< significance of each w-test (Baarda: 0.001, |w| > 3.29)
+  /// Isotropic a-priori sigma (metres) of every control point whose file has no sigma columns.
+  std::optional<double> apriori_sigma_m;
+  bool any() const { return refine || snoop || leave_one_out || ransac_threshold_m.has_value(); }
+};
+
 /// Everything `georient solve` needs.
 struct SolveRequest {
   std::string model_path;
@@ -65,14 +90,25 @@ struct SolveRequest {
   /// Ids left out of the fit and reported as check points; each must be in both files.
   std::vector<std::string> check_ids;
   SolveOptions solve_options;
+  AdjustmentRequest adjustment;
+  /// Certify the closed form: refine it with Ceres on the same (scalar-weighted) problem and
+  /// report cost and gradient before and after (OptimalityCertificate).
+  bool certify = true;
 };
 
 /// One point's residual.
 struct PointResidual {
   std::string id;
-  bool check = false;   ///< a check point (not in the fit)
-  double weight = 0.0;  ///< its weight in the fit (0 for check points)
-  int model_line = 0;   ///< line numbers in the two files
+  bool check = false;           ///< a check point (not in the fit)
+  double weight = 0.0;          ///< its weight in the fit (0 for check points and rejected points)
+  bool rejected = false;        ///< a control point removed by data snooping or RANSAC
+  std::optional<double> w_max;  ///< largest |w| of Baarda's test (refinement only)
+  std::optional<double> redundancy;  ///< redundancy number r_i in [0, 3] (refinement only)
+  std::optional<Eigen::Vector3d> loo_residual_enu;  ///< leave-one-out residual (dE, dN, dU)
+  int removal_order = 0;           ///< 1, 2, ...: when data snooping removed it (0: not removed)
+  double removal_statistic = 0.0;  ///< its test statistic at removal, and the critical value
+  double removal_critical = 0.0;
+  int model_line = 0;  ///< line numbers in the two files
   int control_line = 0;
   Eigen::Vector3d model = Eigen::Vector3d::Zero();         ///< as read
   Eigen::Vector3d control = Eigen::Vector3d::Zero();       ///< in the fit frame
@@ -83,7 +119,8 @@ struct PointResidual {
   double norm() const { return residual_enu.norm(); }
 };
 
-/// RMS statistics of a group of residuals (unweighted, as surveyors quote them).
+/// RMS statistics of a group of residuals (unweighted, as surveyors quote them); points rejected
+/// by snooping or RANSAC are not counted.
 struct ResidualSummary {
   int count = 0;
   Eigen::Vector3d rms_enu = Eigen::Vector3d::Zero();  ///< per axis dE, dN, dU
@@ -99,16 +136,36 @@ ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool chec
 struct SolveReport {
   SolveRequest request;
   Method method = Method::kArunSvd;
-  Frame fit_frame;                    ///< the Cartesian frame of the fit
-  Estimate estimate;                  ///< closed-form result with status, reason, diagnostics
+  Frame fit_frame;    ///< the Cartesian frame of the fit
+  Estimate estimate;  ///< closed-form result with status, reason, diagnostics
+  /// The refinement that gives the final transform (of snooping or RANSAC when they ran).
+  std::optional<RefineResult> refinement;
+  std::optional<SnoopResult> snooping;
+  std::optional<RansacResult> ransac;
+  std::vector<LeaveOneOutPoint> leave_one_out;  ///< one per matched point, when asked
+  /// Ceres started from the closed form on the closed form's own problem: is it the optimum?
+  std::optional<OptimalityCertificate> certificate;
+  /// True when the adjustment had a-priori sigmas (file sigma columns or --sigma): only then do
+  /// the chi-square and w-tests mean anything.
+  bool apriori_sigmas = false;
   std::vector<PointResidual> points;  ///< control points first, then check points, file order
   ResidualSummary control_summary;
   ResidualSummary check_summary;
   std::vector<std::string> only_in_model;  ///< ids without a partner (listed, not used)
   std::vector<std::string> only_in_control;
-  /// The map model -> fit frame (affine for an affine fit; else the similarity).
-  AffineTransform fit_from_model() const { return estimate.affine; }
-  bool ok() const { return estimate.ok(); }
+  /// The final map model -> fit frame: the refined transform when a refinement ran, else the
+  /// closed form (affine for an affine fit; else the similarity).
+  AffineTransform fit_from_model() const {
+    return refinement ? refinement->transform.affine : estimate.affine;
+  }
+  /// The final similarity (rigid/similarity kinds).
+  SimilarityTransform final_similarity() const {
+    return refinement ? refinement->transform.similarity : estimate.similarity;
+  }
+  /// A usable closed form, and a usable adjustment when one was asked for.
+  bool ok() const { return estimate.ok() && adjustment_error.empty(); }
+  /// Why the requested adjustment failed (empty when none was asked or it worked).
+  std::string adjustment_error;
 };
 
 /// Runs the solve job. Throws georient::Error for unreadable or inconsistent input.

@@ -1,0 +1,92 @@
+// georient icp: point-to-point ICP of two clouds (icp.hpp), any closed form as the inner step.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+
+#include "cli.hpp"
+#include "georient/atomic_file.hpp"
+#include "georient/closed_form.hpp"
+#include "georient/icp.hpp"
+#include "georient/point_cloud.hpp"
+#include "georient/transform_file.hpp"
+#include "georient/version.hpp"
+
+namespace georient::cli {
+namespace {
+
+struct IcpArgs {
+  std::string source, target, method = "exact_so3", transform_out;
+  int max_iterations = 50;
+  double max_distance = 0.0;
+};
+
+void add_options(CLI::App& app, IcpArgs& a) {
+  CLI::App* s = app.add_subcommand(
+      "icp", "Register a source cloud onto a target cloud by point-to-point ICP (k-d tree).");
+  s->add_option("source", a.source, "Source cloud (PLY, xyz text, PCD ascii): the one that moves")
+      ->required();
+  s->add_option("target", a.target, "Target cloud (PLY, xyz text, PCD ascii)")->required();
+  s->add_option(
+      "--method", a.method,
+      "Inner closed form: " + method_list() + " (default exact_so3; Makovetskii's PtP_es)");
+  s->add_option("--max-iterations", a.max_iterations, "Iteration limit (default 50)");
+  s->add_option("--max-distance", a.max_distance,
+                "Ignore pairs farther apart than this (target units); default: no limit");
+  s->add_option("--transform-out", a.transform_out,
+                "Write the transform file (target = T(source)) that `apply` reads");
+}
+
+int run(const IcpArgs& a) {
+  IcpOptions options;
+  const auto method = method_from_name(a.method);
+  if (!method)
+    throw UsageError("--method: unknown method '" + a.method + "' (" + method_list() + ")");
+  options.method = *method;
+  if (a.max_iterations < 1) throw UsageError("--max-iterations: must be at least 1");
+  options.max_iterations = a.max_iterations;
+  if (a.max_distance < 0.0) throw UsageError("--max-distance: must be positive");
+  if (a.max_distance > 0.0) options.max_correspondence_distance = a.max_distance;
+
+  const Eigen::Matrix3Xd source = read_point_cloud_xyz(a.source);
+  const Eigen::Matrix3Xd target = read_point_cloud_xyz(a.target);
+  const IcpResult r = icp(source, target, options);
+  std::cout << fmt::format(
+      "georient icp\n  source   {} ({} points)\n  target   {} ({} points)\n  method   {}\n"
+      "  status   {}: {}\n  iterations {}, RMS {:.6g} -> {:.6g} over {} pairs\n",
+      a.source, source.cols(), a.target, target.cols(), method_name(options.method),
+      icp_status_name(r.status), r.reason, r.iterations, r.initial_rms, r.rms,
+      r.num_correspondences);
+  if (!r.ok()) return kExitUndetermined;
+  const Eigen::Matrix3d& m = r.transform.linear;
+  std::cout << "  transform target = A * source + t\n";
+  for (int i = 0; i < 3; ++i) {
+    std::cout << fmt::format("    {:>16.12f} {:>16.12f} {:>16.12f}   {:>14.6f}\n", m(i, 0), m(i, 1),
+                             m(i, 2), r.transform.translation(i));
+  }
+  if (!a.transform_out.empty()) {
+    TransformFile t;
+    if (r.similarity && method_group(options.method) != Group::kGL3) {
+      t.kind = TransformKind::kRigid;
+      t.similarity = *r.similarity;
+      t.reflection = t.similarity.rotation.determinant() < 0.0;
+    } else {
+      t.kind = TransformKind::kAffine;
+      t.affine = r.transform;
+    }
+    t.method = std::string("icp+") + method_name(options.method);
+    t.created_by = "georient " GEORIENT_VERSION;
+    write_transform_file(a.transform_out, t);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_icp_command(CLI::App& app) {
+  auto args = std::make_shared<IcpArgs>();
+  add_options(app, *args);
+  return [args] { return run(*args); };
+}
+
+}  // namespace georient::cli

@@ -1,0 +1,173 @@
+// georient: batch processing — many solve jobs (workflow.hpp) from one manifest, in parallel.
+//
+// A survey office orients hundreds of blocks at a time. A *manifest* lists them, one job a row;
+// run_batch() runs every job (or one shard of them) on a pool of std::threads and returns one
+// result per job, in manifest order. Each job is exactly `georient solve` (run_solve) on its row.
+//
+// Manifest format (docs/BATCH.md has examples):
+//   - CSV, delimiter ',', one job per line; a header line first naming the columns (any order,
+//     case-insensitive): id, model, control (required) and model_frame, control_frame, fit_frame,
+//     kind, method, scale, weights, check, output (optional; an empty field takes the default of
+//     the `georient solve` option of the same name, output defaults to `out/<id>`).
+//   - Fields may be quoted ("enu:47.1,8.5,420", "" for a literal quote); blanks around fields are
+//     trimmed; blank lines and lines starting with '#' are skipped; CRLF and a UTF-8 BOM accepted.
+//   - `check` holds check point ids separated by ';' (or by ',' inside a quoted field).
+//   - Relative paths (model, control, output) are relative to the manifest's own folder, so a
+//     manifest and its data can be moved together.
+//   - The id names the job's report files `<output>/<id>.report.txt` and
+//   `<output>/<id>.report.json`
+//     (several jobs may share an output folder); it must be unique and made of letters, digits,
+//     '.', '_', '-', not starting with '.'.
+// Every problem with the manifest itself (unknown or duplicate column, missing required field, bad
+// option value, bad frame, duplicate id, wrong field count, unterminated quote) throws
+// georient::Error "MANIFEST:LINE: cause" before any job runs.
+//
+// Job failures never stop the batch. A job whose input files are unreadable or malformed gets
+// JobState::kError and the georient::Error message; a job whose data cannot determine the
+// transform gets JobState::kUndetermined with the estimate's status name and reason (its reports
+// are written, as `georient solve` prints them). Solved jobs are JobState::kSolved.
+//
+// Outputs: each job writes its text report, then its JSON report, atomically (atomic_file.hpp);
+// a job that fails with an error removes stale reports of an earlier run, so no report is ever
+// older than the last attempt. The JSON report is written last, so its presence means the job is
+// finished: with BatchOptions::resume a job whose JSON and text reports exist is not run again;
+// its summary row is read back from its JSON report (rows are then identical to a fresh run's).
+//
+// Determinism: results are in manifest order and depend only on the manifest and the files, never
+// on the number of threads or the order in which jobs finish; format_summary_csv/json are
+// byte-identical for any BatchOptions::threads. Shard K of N (1 <= K <= N) is the set of jobs with
+// 0-based manifest index i such that i % N == K - 1: the N shards partition the manifest.
+//
+// Thread safety: run_batch() calls the progress callback from worker threads, one call at a time
+// (serialised by a mutex). The library has no global state besides atomic_file.hpp's registry.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <istream>
+#include <string>
+#include <vector>
+
+#include "georient/workflow.hpp"
+
+namespace georient {
+
+/// One row of a manifest: a solve job with its resolved paths.
+struct BatchJob {
+  std::size_t index = 0;   ///< 0-based position in the manifest (data rows only)
+  int line = 0;            ///< 1-based line number in the manifest
+  std::string id;          ///< unique job id; names the report files
+  SolveRequest request;    ///< model/control paths already resolved against the manifest folder
+  std::string output_dir;  ///< resolved output folder (created when the job runs)
+
+  /// `<output_dir>/<id>.report.txt`: the text report (format_text_report).
+  std::string text_report_path() const;
+  /// `<output_dir>/<id>.report.json`: the JSON report (format_json_report), written last.
+  std::string json_report_path() const;
+};
+
+/// A parsed manifest.
+struct Manifest {
+  std::string path;  ///< as given; used in error messages
+  std::vector<BatchJob> jobs;
+};
+
+/// Reads a manifest file (see the file comment). Throws georient::Error "PATH:LINE: cause".
+Manifest read_manifest(const std::string& path);
+
+/// Parses a manifest from a stream: `display_name` stands for the file in messages, `base_dir`
+/// is the folder relative paths are resolved against ("" or "." for the working directory).
+Manifest parse_manifest(std::istream& in, const std::string& display_name,
+                        const std::string& base_dir);
+
+/// Which part of the manifest to run: shard `index` (1-based) of `count`.
+struct Shard {
+  int index = 1;  ///< K, 1 <= K <= count
+  int count = 1;  ///< N >= 1
+};
+
+/// Parses "K/N" (1 <= K <= N). Throws georient::Error naming the text and the problem.
+Shard parse_shard(std::string_view text);
+
+/// True when the job with 0-based manifest index `job_index` belongs to `shard`:
+/// job_index % count == index - 1.
+bool in_shard(std::size_t job_index, const Shard& shard);
+
+/// How a job ended.
+enum class JobState {
+  kSolved,        ///< a usable transform (its Status may still be reflection_corrected, ...)
+  kUndetermined,  ///< the data cannot determine the transform (status and reason)
+  kError,         ///< unreadable or malformed input, or an output that could not be written
+};
+
+/// "solved", "undetermined", "error".
+const char* job_state_name(JobState state);
+
+/// One summary row.
+struct JobResult {
+  std::size_t index = 0;              ///< manifest index
+  std::string id;                     ///< the job id
+  JobState state = JobState::kError;  ///< how the job ended
+  /// status_name() of the estimate for kSolved and kUndetermined, "error" for kError.
+  std::string status = "error";
+  bool resumed = false;       ///< not run: read back from the reports of an earlier run
+  int points = 0;             ///< control points in the fit
+  int check_points = 0;       ///< check points (left out of the fit)
+  double rms_3d = 0.0;        ///< RMS 3-D residual of the control points, metres (fit-frame units)
+  std::string largest_id;     ///< control point with the largest 3-D residual
+  double largest = 0.0;       ///< its 3-D residual
+  double check_rms_3d = 0.0;  ///< RMS 3-D residual of the check points (0 if none)
+  /// Empty for Status kOk; the estimate's reason otherwise; the Error message for kError.
+  std::string message;
+};
+
+/// What run_batch() does.
+struct BatchOptions {
+  /// Worker threads; 0 means std::thread::hardware_concurrency(). Never more than the jobs.
+  int threads = 0;
+  /// Skip jobs whose reports exist (see the file comment).
+  bool resume = false;
+  /// The part of the manifest to run (default 1/1: all of it).
+  Shard shard;
+  /// Called after each job (solved, failed or resumed) with the result, the number of jobs of the
+  /// shard finished so far and their total. Called from worker threads, never concurrently.
+  std::function<void(const JobResult& result, std::size_t done, std::size_t total)> progress;
+};
+
+/// The result of a batch: one row per job of the shard, in manifest order.
+struct BatchResult {
+  std::string manifest_path;       ///< Manifest::path
+  Shard shard;                     ///< the shard that was run
+  std::size_t manifest_jobs = 0;   ///< jobs in the whole manifest
+  std::vector<JobResult> results;  ///< the shard's jobs, in manifest order
+
+  /// Number of results in `state`.
+  std::size_t count(JobState state) const;
+  /// Number of results read back from an earlier run (JobResult::resumed).
+  std::size_t resumed() const;
+};
+
+/// Runs one job: solve, write both reports, summarise. Never throws: failures are results.
+/// With `resume` and both reports present, reads the summary back instead of solving.
+JobResult run_batch_job(const BatchJob& job, bool resume);
+
+/// Runs the jobs of `options.shard` in parallel. Throws georient::Error only for a caller error
+/// (a shard with index outside [1, count], negative threads).
+BatchResult run_batch(const Manifest& manifest, const BatchOptions& options = {});
+
+/// The summary row of a finished job from its JSON report (docs/JSON_REPORT.md). Throws
+/// georient::Error naming `display_name` when the text is not a georient JSON report.
+JobResult job_result_from_json_report(const std::string& json_text,
+                                      const std::string& display_name);
+
+/// Summary as CSV: header `index,job,state,status,points,rms_3d,largest_id,largest,check_points,
+/// check_rms_3d,message`, one row per result in manifest order; residuals in metres with 4
+/// decimals (0.1 mm); text fields quoted when they hold ',', '"' or a line end (line ends in
+/// messages are written as spaces).
+std::string format_summary_csv(const BatchResult& result);
+
+/// Summary as JSON ("georient_batch_summary": 1): manifest, shard, counts and the rows, with
+/// residuals at full precision. Schema in docs/BATCH.md.
+std::string format_summary_json(const BatchResult& result);
+
+}  // namespace georient

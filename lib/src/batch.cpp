@@ -1,0 +1,602 @@
+// Batch processing: manifest parsing, the thread pool and the summaries (batch.hpp).
+#include "georient/batch.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <charconv>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "georient/atomic_file.hpp"
+#include "georient/error.hpp"
+#include "georient/version.hpp"
+
+namespace georient {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+struct Field {
+  std::string text;
+  bool quoted = false;
+};
+
+// One CSV record of one line (RFC 4180 quoting, no line ends inside quotes). `where` is the
+// "MANIFEST:LINE" prefix for messages.
+std::vector<Field> split_csv(std::string_view line, const std::string& where) {
+  std::vector<Field> fields;
+  std::size_t i = 0;
+  for (;;) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    Field f;
+    if (i < line.size() && line[i] == '"') {
+      f.quoted = true;
+      ++i;
+      bool closed = false;
+      while (i < line.size()) {
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            f.text += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          closed = true;
+          break;
+        }
+        f.text += line[i++];
+      }
+      if (!closed) {
+        throw Error(where + ": column " + std::to_string(fields.size() + 1) +
+                    ": unterminated quote");
+      }
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      if (i < line.size() && line[i] != ',') {
+        throw Error(where + ": column " + std::to_string(fields.size() + 1) +
+                    ": text after the closing quote");
+      }
+    } else {
+      const std::size_t end = std::min(line.find(',', i), line.size());
+      f.text = trim(line.substr(i, end - i));
+      i = end;
+    }
+    fields.push_back(std::move(f));
+    if (i >= line.size()) break;
+    ++i;  // the ','
+  }
+  return fields;
+}
+
+enum class Column {
+  kId,
+  kModel,
+  kControl,
+  kModelFrame,
+  kControlFrame,
+  kFitFrame,
+  kKind,
+  kMethod,
+  kScale,
+  kWeights,
+  kCheck,
+  kOutput,
+};
+
+const std::map<std::string, Column>& column_names() {
+  static const std::map<std::string, Column> names = {
+      {"id", Column::kId},
+      {"model", Column::kModel},
+      {"control", Column::kControl},
+      {"model_frame", Column::kModelFrame},
+      {"control_frame", Column::kControlFrame},
+      {"fit_frame", Column::kFitFrame},
+      {"kind", Column::kKind},
+      {"method", Column::kMethod},
+      {"scale", Column::kScale},
+      {"weights", Column::kWeights},
+      {"check", Column::kCheck},
+      {"output", Column::kOutput},
+  };
+  return names;
+}
+
+std::string known_columns() {
+  std::string s;
+  for (const auto& [name, col] : column_names()) s += (s.empty() ? "" : ", ") + name;
+  return s;
+}
+
+bool valid_id(const std::string& id) {
+  if (id.empty() || id[0] == '.') return false;
+  return std::all_of(id.begin(), id.end(), [](unsigned char c) {
+    return std::isalnum(c) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+std::string resolve(const std::string& base_dir, const std::string& path) {
+  const fs::path p(path);
+  if (p.is_absolute() || base_dir.empty() || base_dir == ".") return path;
+  return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+std::vector<std::string> split_check_ids(const std::string& text) {
+  std::vector<std::string> ids;
+  std::string cur;
+  auto flush = [&] {
+    std::string t = trim(cur);
+    if (!t.empty()) ids.push_back(std::move(t));
+    cur.clear();
+  };
+  for (char c : text) {
+    if (c == ';' || c == ',') {
+      flush();
+    } else {
+      cur += c;
+    }
+  }
+  flush();
+  return ids;
+}
+
+// Applies the value of one optional column to the job; throws the cause (no location).
+void apply_option(Column col, const std::string& value, BatchJob& job) {
+  SolveRequest& q = job.request;
+  switch (col) {
+    case Column::kModelFrame:
+      q.model_frame = parse_frame(value);
+      return;
+    case Column::kControlFrame:
+      q.control_frame = parse_frame(value);
+      return;
+    case Column::kFitFrame: {
+      const auto f = fit_frame_choice_from_name(value);
+      if (!f) throw Error("unknown fit frame '" + value + "' (auto, enu, ecef, control)");
+      q.fit_frame = *f;
+      return;
+    }
+    case Column::kKind:
+      if (value == "rigid") {
+        q.kind = TransformKind::kRigid;
+      } else if (value == "similarity") {
+        q.kind = TransformKind::kSimilarity;
+      } else if (value == "affine") {
+        q.kind = TransformKind::kAffine;
+      } else {
+        throw Error("unknown kind '" + value + "' (rigid, similarity, affine)");
+      }
+      return;
+    case Column::kMethod:
+      q.method = method_from_name(value);
+      if (!q.method) throw Error("unknown method '" + value + "'");
+      return;
+    case Column::kScale:
+      if (value == "umeyama") {
+        q.scale_mode = ScaleMode::kUmeyama;
+      } else if (value == "horn") {
+        q.scale_mode = ScaleMode::kHornSymmetric;
+      } else {
+        throw Error("unknown scale '" + value + "' (umeyama, horn)");
+      }
+      return;
+    case Column::kWeights:
+      if (value == "unit") {
+        q.weighting = Weighting::kUnit;
+      } else if (value == "sigma") {
+        q.weighting = Weighting::kSigma;
+      } else {
+        throw Error("unknown weights '" + value + "' (unit, sigma)");
+      }
+      return;
+    case Column::kCheck:
+      q.check_ids = split_check_ids(value);
+      return;
+    case Column::kId:
+    case Column::kModel:
+    case Column::kControl:
+    case Column::kOutput:
+      return;  // handled by the caller
+  }
+}
+
+JobResult result_from_report(const SolveReport& report) {
+  JobResult r;
+  r.state = report.ok() ? JobState::kSolved : JobState::kUndetermined;
+  r.status = status_name(report.estimate.status);
+  r.points = static_cast<int>(report.estimate.diagnostics.num_points);
+  r.check_points = static_cast<int>(report.request.check_ids.size());
+  if (report.ok()) {
+    r.rms_3d = report.control_summary.rms_3d;
+    r.largest_id = report.control_summary.largest_id;
+    r.largest = report.control_summary.largest;
+    r.check_rms_3d = report.check_summary.rms_3d;
+  }
+  if (report.estimate.status != Status::kOk) r.message = report.estimate.reason;
+  return r;
+}
+
+// Messages go on one summary line: line ends become spaces.
+std::string one_line(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '\r', ' ');
+  return s;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+bool file_exists(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+std::string read_whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+std::string BatchJob::text_report_path() const {
+  return (fs::path(output_dir) / (id + ".report.txt")).string();
+}
+
+std::string BatchJob::json_report_path() const {
+  return (fs::path(output_dir) / (id + ".report.json")).string();
+}
+
+Manifest parse_manifest(std::istream& in, const std::string& display_name,
+                        const std::string& base_dir) {
+  Manifest m;
+  m.path = display_name;
+  std::vector<std::optional<Column>> header;  // column index -> meaning
+  std::vector<std::string> header_names;      // lower-case, for messages
+  int header_line = 0;
+  std::map<Column, std::size_t> column_index;
+  std::map<std::string, int> id_lines;
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    const std::string where = display_name + ":" + std::to_string(line_no);
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (line_no == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
+    if (raw.find('\0') != std::string::npos) throw Error(where + ": NUL byte");
+    const std::string t = trim(raw);
+    if (t.empty() || t[0] == '#') continue;
+    const std::vector<Field> fields = split_csv(raw, where);
+    if (header_line == 0) {
+      header_line = line_no;
+      for (std::size_t k = 0; k < fields.size(); ++k) {
+        const std::string name = lower(fields[k].text);
+        const auto it = column_names().find(name);
+        if (it == column_names().end()) {
+          throw Error(where + ": column " + std::to_string(k + 1) + " (\"" + fields[k].text +
+                      "\"): unknown column (known: " + known_columns() + ")");
+        }
+        if (column_index.count(it->second)) {
+          throw Error(where + ": column " + std::to_string(k + 1) + " (\"" + fields[k].text +
+                      "\"): duplicate column");
+        }
+        column_index[it->second] = k;
+        header.push_back(it->second);
+        header_names.push_back(name);
+      }
+      for (const char* required : {"id", "model", "control"}) {
+        if (!column_index.count(column_names().at(required))) {
+          throw Error(where + ": the header has no '" + required + "' column (a manifest needs " +
+                      "id, model and control)");
+        }
+      }
+      continue;
+    }
+    if (fields.size() != header.size()) {
+      throw Error(where + ": " + std::to_string(fields.size()) +
+                  " fields, but the header on line " + std::to_string(header_line) + " has " +
+                  std::to_string(header.size()));
+    }
+    BatchJob job;
+    job.index = m.jobs.size();
+    job.line = line_no;
+    auto field = [&](Column c) -> const std::string& { return fields[column_index.at(c)].text; };
+    auto column_where = [&](Column c) {
+      const std::size_t k = column_index.at(c);
+      return where + ": column " + std::to_string(k + 1) + " (\"" + fields[k].text +
+             "\"): " + header_names[k];
+    };
+    job.id = field(Column::kId);
+    if (!valid_id(job.id)) {
+      throw Error(column_where(Column::kId) +
+                  ": a job id must be letters, digits, '.', '_', '-', not starting with '.'");
+    }
+    if (const auto it = id_lines.find(job.id); it != id_lines.end()) {
+      throw Error(where + ": duplicate job id \"" + job.id + "\" (first on line " +
+                  std::to_string(it->second) + ")");
+    }
+    id_lines[job.id] = line_no;
+    for (Column c : {Column::kModel, Column::kControl}) {
+      if (field(c).empty()) {
+        throw Error(where + ": column " + std::to_string(column_index.at(c) + 1) + ": empty " +
+                    (c == Column::kModel ? "model" : "control") + " path");
+      }
+    }
+    job.request.model_path = resolve(base_dir, field(Column::kModel));
+    job.request.control_path = resolve(base_dir, field(Column::kControl));
+    std::string output = "out/" + job.id;
+    if (column_index.count(Column::kOutput) && !field(Column::kOutput).empty()) {
+      output = field(Column::kOutput);
+    }
+    job.output_dir = resolve(base_dir, output);
+    for (std::size_t k = 0; k < header.size(); ++k) {
+      if (fields[k].text.empty()) continue;  // the default
+      try {
+        apply_option(*header[k], fields[k].text, job);
+      } catch (const Error& e) {
+        throw Error(column_where(*header[k]) + ": " + e.what());
+      }
+    }
+    m.jobs.push_back(std::move(job));
+  }
+  if (in.bad()) throw Error(display_name + ": read error");
+  if (header_line == 0) throw Error(display_name + ":" + std::to_string(line_no) + ": no header");
+  if (m.jobs.empty()) {
+    throw Error(display_name + ":" + std::to_string(line_no) +
+                ": no jobs after the header on line " + std::to_string(header_line));
+  }
+  return m;
+}
+
+Manifest read_manifest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the manifest");
+  return parse_manifest(in, path, fs::path(path).parent_path().string());
+}
+
+Shard parse_shard(std::string_view text) {
+  const auto slash = text.find('/');
+  auto number = [&](std::string_view s, int& out) {
+    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+    return ec == std::errc() && p == s.data() + s.size() && !s.empty();
+  };
+  Shard s;
+  if (slash == std::string_view::npos || !number(text.substr(0, slash), s.index) ||
+      !number(text.substr(slash + 1), s.count)) {
+    throw Error("shard '" + std::string(text) + "': expected K/N, e.g. 3/8");
+  }
+  if (s.count < 1 || s.index < 1 || s.index > s.count) {
+    throw Error("shard '" + std::string(text) + "': need 1 <= K <= N");
+  }
+  return s;
+}
+
+bool in_shard(std::size_t job_index, const Shard& shard) {
+  return job_index % static_cast<std::size_t>(shard.count) ==
+         static_cast<std::size_t>(shard.index - 1);
+}
+
+const char* job_state_name(JobState state) {
+  switch (state) {
+    case JobState::kSolved:
+      return "solved";
+    case JobState::kUndetermined:
+      return "undetermined";
+    case JobState::kError:
+      return "error";
+  }
+  return "error";
+}
+
+std::size_t BatchResult::count(JobState state) const {
+  return static_cast<std::size_t>(std::count_if(
+      results.begin(), results.end(), [state](const JobResult& r) { return r.state == state; }));
+}
+
+std::size_t BatchResult::resumed() const {
+  return static_cast<std::size_t>(
+      std::count_if(results.begin(), results.end(), [](const JobResult& r) { return r.resumed; }));
+}
+
+JobResult job_result_from_json_report(const std::string& json_text,
+                                      const std::string& display_name) {
+  using nlohmann::json;
+  try {
+    const json j = json::parse(json_text);
+    if (j.value("georient_report", 0) != 1) throw Error("not a georient report");
+    JobResult r;
+    const bool usable = j.at("usable").get<bool>();
+    r.state = usable ? JobState::kSolved : JobState::kUndetermined;
+    r.status = j.at("status").get<std::string>();
+    r.points = j.at("diagnostics").at("num_points").get<int>();
+    r.check_points = static_cast<int>(j.at("check_ids").size());
+    if (usable) {
+      const json& c = j.at("summary").at("control");
+      r.rms_3d = c.at("rms_3d").get<double>();
+      r.largest_id = c.at("largest_id").get<std::string>();
+      r.largest = c.at("largest").get<double>();
+      r.check_rms_3d = j.at("summary").at("check").at("rms_3d").get<double>();
+    }
+    if (r.status != "ok") r.message = j.at("reason").get<std::string>();
+    return r;
+  } catch (const json::exception& e) {
+    throw Error(display_name + ": not a complete georient JSON report: " + e.what());
+  } catch (const Error& e) {
+    throw Error(display_name + ": " + e.what());
+  }
+}
+
+JobResult run_batch_job(const BatchJob& job, bool resume) {
+  const std::string text_path = job.text_report_path();
+  const std::string json_path = job.json_report_path();
+  if (resume && file_exists(json_path) && file_exists(text_path)) {
+    try {
+      JobResult r = job_result_from_json_report(read_whole_file(json_path), json_path);
+      r.index = job.index;
+      r.id = job.id;
+      r.resumed = true;
+      return r;
+    } catch (const Error&) {
+      // Not a report we wrote (the atomic writes never leave a partial one): run the job again.
+    }
+  }
+  JobResult r;
+  try {
+    const SolveReport report = run_solve(job.request);
+    // Render both before writing either, so a failure leaves no half set of outputs.
+    const std::string text = format_text_report(report);
+    const std::string json = format_json_report(report);
+    std::error_code ec;
+    fs::create_directories(job.output_dir, ec);
+    // create_directories may lose a race with a sibling job creating the same folder.
+    if (!fs::is_directory(job.output_dir)) {
+      throw Error(job.output_dir + ": cannot create the output folder: " + ec.message());
+    }
+    write_file_atomically(text_path, text);
+    write_file_atomically(json_path, json);  // last: its presence marks the job finished
+    r = result_from_report(report);
+  } catch (const std::exception& e) {
+    r = JobResult();
+    r.message = one_line(e.what());
+    // Stale reports of an earlier run would make --resume skip a job that now fails.
+    std::error_code ec;
+    fs::remove(json_path, ec);
+    fs::remove(text_path, ec);
+  }
+  r.index = job.index;
+  r.id = job.id;
+  return r;
+}
+
+BatchResult run_batch(const Manifest& manifest, const BatchOptions& options) {
+  if (options.shard.count < 1 || options.shard.index < 1 ||
+      options.shard.index > options.shard.count) {
+    throw Error("run_batch: shard " + std::to_string(options.shard.index) + "/" +
+                std::to_string(options.shard.count) + " is not 1 <= K <= N");
+  }
+  if (options.threads < 0) throw Error("run_batch: negative thread count");
+  BatchResult out;
+  out.manifest_path = manifest.path;
+  out.shard = options.shard;
+  out.manifest_jobs = manifest.jobs.size();
+  std::vector<const BatchJob*> todo;
+  for (const BatchJob& job : manifest.jobs) {
+    if (in_shard(job.index, options.shard)) todo.push_back(&job);
+  }
+  out.results.resize(todo.size());
+  if (todo.empty()) return out;
+
+  std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                                            : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, todo.size());
+
+  // Work queue: an atomic cursor over the jobs; each result goes to its own slot, so the output
+  // order is the manifest order whatever the order of completion.
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  std::exception_ptr callback_error;
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      out.results[k] = run_batch_job(*todo[k], options.resume);
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (options.progress && !callback_error) {
+        try {
+          options.progress(out.results[k], done, todo.size());
+        } catch (...) {
+          callback_error = std::current_exception();
+        }
+      }
+    }
+  };
+  if (threads == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(threads);
+    for (std::size_t i = 0; i < threads; ++i) pool.emplace_back(worker);
+    for (std::thread& t : pool) t.join();
+  }
+  if (callback_error) std::rethrow_exception(callback_error);
+  return out;
+}
+
+std::string format_summary_csv(const BatchResult& result) {
+  std::string s =
+      "index,job,state,status,points,rms_3d,largest_id,largest,check_points,check_rms_3d,"
+      "message\n";
+  for (const JobResult& r : result.results) {
+    const bool numbers = r.state == JobState::kSolved;
+    // 4 decimals: 0.1 mm for metric frames, the resolution of the reports.
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", r.index, csv_field(r.id),
+                     job_state_name(r.state), r.status, r.points,
+                     numbers ? fmt::format("{:.4f}", r.rms_3d) : "", csv_field(r.largest_id),
+                     numbers ? fmt::format("{:.4f}", r.largest) : "", r.check_points,
+                     numbers && r.check_points > 0 ? fmt::format("{:.4f}", r.check_rms_3d) : "",
+                     csv_field(one_line(r.message)));
+  }
+  return s;
+}
+
+std::string format_summary_json(const BatchResult& result) {
+  using nlohmann::json;
+  json j;
+  j["georient_batch_summary"] = 1;
+  j["georient_version"] = GEORIENT_VERSION;
+  j["manifest"] = result.manifest_path;
+  j["shard"] = {{"index", result.shard.index}, {"count", result.shard.count}};
+  j["manifest_jobs"] = result.manifest_jobs;
+  j["counts"] = {{"jobs", result.results.size()},
+                 {"solved", result.count(JobState::kSolved)},
+                 {"undetermined", result.count(JobState::kUndetermined)},
+                 {"error", result.count(JobState::kError)}};
+  json rows = json::array();
+  for (const JobResult& r : result.results) {
+    json row = {{"index", r.index},    {"id", r.id},         {"state", job_state_name(r.state)},
+                {"status", r.status},  {"points", r.points}, {"check_points", r.check_points},
+                {"message", r.message}};
+    if (r.state == JobState::kSolved) {
+      row["rms_3d"] = r.rms_3d;
+      row["largest_id"] = r.largest_id;
+      row["largest"] = r.largest;
+      row["check_rms_3d"] = r.check_points > 0 ? json(r.check_rms_3d) : json(nullptr);
+    }
+    rows.push_back(std::move(row));
+  }
+  j["jobs"] = std::move(rows);
+  return j.dump(2) + "\n";
+}
+
+}  // namespace georient
