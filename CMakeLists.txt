@@ -39,6 +39,29 @@ target_compile_options(georient_warnings INTERFACE
 if(GEORIENT_NATIVE)
   target_compile_options(georient_warnings INTERFACE -march=native)
 endif()
+# Sanitizers (docs/HARDENING.md, scripts/sanitize.sh): a -fsanitize= list such as
+# "address,undefined", applied to the compile and link of every georient target; empty = off.
+set(GEORIENT_SANITIZE "" CACHE STRING
+  "Sanitizers for all georient targets, e.g. address,undefined (empty: none)")
+if(GEORIENT_SANITIZE)
+  target_compile_options(georient_warnings INTERFACE -fsanitize=${GEORIENT_SANITIZE}
+    -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(georient_warnings INTERFACE -fsanitize=${GEORIENT_SANITIZE})
+endif()
+
+add_subdirectory(lib)
+if(GEORIENT_BUILD_APPS)
+  add_subdirectory(apps)
+  add_subdirectory(tools)
+endif()
+if(GEORIENT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GEORIENT_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()
+
 # Installable package: `cmake --install` puts the exported targets (georient::georient and its
 # modules), georientConfig.cmake, georientConfigVersion.cmake (SameMajorVersion) under
 # lib/cmake/georient and georient.pc under lib/pkgconfig (docs/LIBRARY.md).

@@ -15,6 +15,9 @@ georient_add_test(icp_test icp_test.cpp)
 georient_add_test(geodesy_test geodesy_test.cpp)
 georient_add_test(atomic_file_test atomic_file_test.cpp)
 georient_add_test(point_cloud_test point_cloud_test.cpp)
+# The reference clouds beside the checkout (../shared/data; never copied into the repository).
+target_compile_definitions(point_cloud_test PRIVATE
+  GEORIENT_REFERENCE_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 georient_add_test(transform_file_test transform_file_test.cpp)
 georient_add_test(helmert_test helmert_test.cpp)
 georient_add_test(refine_test refine_test.cpp)

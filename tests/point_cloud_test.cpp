@@ -1,6 +1,6 @@
 // Tests of georient/point_cloud.hpp: round trips per format, preserved properties, byte order,
 // truncation, and chunked streaming. Test files are generated in a temporary directory; the
-// reference clouds in /work/shared/data are read by path (tests skip when they are absent).
+// reference clouds in ../shared/data (beside the checkout) are read by path (tests skip when they are absent).
 #include "georient/point_cloud.hpp"
 
 #include <gmock/gmock.h>
@@ -361,8 +361,8 @@ TEST_F(PointCloudTest, MapChangingThePointCountIsRejected) {
 }
 
 TEST(PointCloudReference, ReadsPclPcdFiles) {
-  const std::string bun0 = "/work/shared/data/pcl/bun0.pcd";
-  const std::string bun4 = "/work/shared/data/pcl/bun4.pcd";
+  const std::string bun0 = std::string(GEORIENT_REFERENCE_DATA_DIR) + "/pcl/bun0.pcd";
+  const std::string bun4 = std::string(GEORIENT_REFERENCE_DATA_DIR) + "/pcl/bun4.pcd";
   if (!fs::exists(bun0) || !fs::exists(bun4)) GTEST_SKIP() << "reference data absent";
   const Eigen::Matrix3Xd a = read_point_cloud_xyz(bun0);
   ASSERT_EQ(a.cols(), 397);  // POINTS 397 (v0.7, 7 fields)
@@ -373,10 +373,10 @@ TEST(PointCloudReference, ReadsPclPcdFiles) {
 }
 
 TEST(PointCloudReference, ReadsStanfordXyzWithNormals) {
-  const std::string bunny = "/work/shared/data/stanford/bunny.xyz";
+  const std::string bunny = std::string(GEORIENT_REFERENCE_DATA_DIR) + "/stanford/bunny.xyz";
   if (!fs::exists(bunny)) GTEST_SKIP() << "reference data absent";
   const Eigen::Matrix3Xd a = read_point_cloud_xyz(bunny);
-  ASSERT_EQ(a.cols(), 34835);  // as listed in /work/shared/data/README.md
+  ASSERT_EQ(a.cols(), 34835);  // as listed in shared/data/README.md
   EXPECT_EQ(a.col(0), Eigen::Vector3d(0.006242, 0.039472, 0.033507));     // first line
   EXPECT_EQ(a.col(34834), Eigen::Vector3d(-0.05504, 0.05731, 0.016991));  // last line
 }
