@@ -54,18 +54,6 @@ std::vector<ScaleMode> scale_modes(Method m) {
   return {ScaleMode::kFixed, ScaleMode::kUmeyama, ScaleMode::kHornSymmetric};
 }
 
-const char* scale_name(ScaleMode s) {
-  switch (s) {
-    case ScaleMode::kFixed:
-      return "fixed";
-    case ScaleMode::kUmeyama:
-      return "umeyama";
-    case ScaleMode::kHornSymmetric:
-      return "horn_symmetric";
-  }
-  return "?";
-}
-
 // Property: with isotropic (scalar) weights every closed form that claims the least-squares optimum
 // of its group is already the optimum — Ceres started there cannot lower the cost beyond rounding
 // and the gradient there is at rounding level. The others (affine projections, Horn's symmetric
@@ -84,7 +72,7 @@ TEST(RefineCertificate, EveryClosedFormWithIsotropicWeights) {
 
   for (Method method : all_methods()) {
     for (ScaleMode scale : scale_modes(method)) {
-      SCOPED_TRACE(std::string(method_name(method)) + " / " + scale_name(scale) + ", seed " +
+      SCOPED_TRACE(std::string(method_name(method)) + " / " + scale_mode_name(scale) + ", seed " +
                    std::to_string(seed));
       const Estimate est = solve(method, obs.source, obs.target, obs.weights, SolveOptions{scale});
       ASSERT_TRUE(est.ok()) << est.reason;
@@ -99,7 +87,7 @@ TEST(RefineCertificate, EveryClosedFormWithIsotropicWeights) {
       std::printf(
           "[certificate] %-24s %-15s cost %.10e -> %.10e  rel. decrease %.3e  "
           "rel. gradient %.2e -> %.2e  iterations %d  %s\n",
-          method_name(method), scale_name(scale), c.initial_cost, c.final_cost,
+          method_name(method), scale_mode_name(scale), c.initial_cost, c.final_cost,
           c.relative_cost_decrease, c.initial_relative_gradient, c.final_relative_gradient,
           c.iterations, c.termination.c_str());
       // Rounding level of the relative gradient: the start's translation is held in UTM

@@ -341,6 +341,18 @@ Group method_group(Method method) { return info(method).group; }
 
 int minimum_points(Method method) { return is_affine_family(method) ? 4 : 3; }
 
+const char* scale_mode_name(ScaleMode mode) {
+  switch (mode) {
+    case ScaleMode::kFixed:
+      return "fixed";
+    case ScaleMode::kUmeyama:
+      return "umeyama";
+    case ScaleMode::kHornSymmetric:
+      return "horn_symmetric";
+  }
+  return "fixed";
+}
+
 bool is_usable(Status status) {
   return status == Status::kOk || status == Status::kReflectionCorrected ||
          status == Status::kReflection;

@@ -97,18 +97,6 @@ std::string factor_label(double f) { return fmt::format("{:g}", f); }
 
 bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
 
-const char* scale_mode_name(ScaleMode mode) {
-  switch (mode) {
-    case ScaleMode::kFixed:
-      return "fixed";
-    case ScaleMode::kUmeyama:
-      return "umeyama";
-    case ScaleMode::kHornSymmetric:
-      return "horn_symmetric";
-  }
-  return "fixed";
-}
-
 /// The last component of a path, for captions (the full path is in the HTML job table).
 std::string base_name(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');

@@ -14,18 +14,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-const char* scale_mode_name(ScaleMode mode) {
-  switch (mode) {
-    case ScaleMode::kFixed:
-      return "fixed";
-    case ScaleMode::kUmeyama:
-      return "umeyama";
-    case ScaleMode::kHornSymmetric:
-      return "horn_symmetric";
-  }
-  return "fixed";
-}
-
 bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
 
 // The PROJ step, when the fit is in ECEF and the rotation proper (PROJ has no reflections).

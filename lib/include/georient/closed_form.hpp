@@ -80,6 +80,9 @@ enum class ScaleMode {
   kHornSymmetric,  ///< s = sqrt(tr(Sq) / tr(Sp)) (Horn 1987, §2.D): symmetric, 1/s on swapping.
 };
 
+/// Stable lower-case name: "fixed", "umeyama", "horn_symmetric".
+const char* scale_mode_name(ScaleMode mode);
+
 /// What the data and the method made of each other. Usable statuses come first.
 enum class Status {
   kOk,                   ///< a unique transform was found
