@@ -58,6 +58,12 @@ if(GEORIENT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# Fuzz harnesses (fuzz/): the corpus replay tests run with the tests; the libFuzzer binaries need
+# clang and -DGEORIENT_BUILD_FUZZERS=ON (scripts/fuzz.sh).
+option(GEORIENT_BUILD_FUZZERS "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
+if(GEORIENT_BUILD_FUZZERS OR GEORIENT_BUILD_TESTS)
+  add_subdirectory(fuzz)
+endif()
 if(GEORIENT_BUILD_BENCHMARKS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)
 endif()

@@ -203,6 +203,18 @@ std::string normalise_dms(std::string s) {
   return s;
 }
 
+// GeographicLib::DMS::Decode of the normalised text. GeographicLib 2.1.2 crashes (SEGV) on a unit
+// mark followed by ':'-separated components such as 1"2:3:4 (found by fuzz/), so that mixture is
+// refused here, before the call, with an exception like the ones Decode throws.
+double decode_dms(const std::string& text, GeographicLib::DMS::flag& ind) {
+  const std::string dms = normalise_dms(text);
+  const bool colons = dms.find(':') != std::string::npos;
+  const bool marks = dms.find_first_of("\"'dD") != std::string::npos ||
+                     dms.find("\xc2\xb0") != std::string::npos;  // the degree sign in UTF-8
+  if (colons && marks) throw std::invalid_argument("':' separators mixed with unit marks");
+  return GeographicLib::DMS::Decode(dms, ind);
+}
+
 // Latitude (slot 0) or longitude (slot 1) in degrees, decimal or DMS.
 double parse_angle(const Field& f, int slot) {
   double v = 0.0;
@@ -214,7 +226,7 @@ double parse_angle(const Field& f, int slot) {
   } else {
     GeographicLib::DMS::flag ind = GeographicLib::DMS::NONE;
     try {
-      v = GeographicLib::DMS::Decode(normalise_dms(f.text), ind);
+      v = decode_dms(f.text, ind);
     } catch (const std::exception& e) {
       field_error(f, std::string("not a number or DMS angle (") + e.what() + ")");
     }
@@ -613,7 +625,7 @@ CoordinateFile read_coordinates(std::istream& in, const std::string& name, const
           if (!value && frame.kind == FrameKind::kGeodetic && k < 3) {
             try {
               GeographicLib::DMS::flag ind;
-              GeographicLib::DMS::Decode(normalise_dms(fields[k].text), ind);
+              decode_dms(fields[k].text, ind);
               value = true;
             } catch (const std::exception&) {
             }

@@ -119,6 +119,7 @@ Eigen::Matrix3d get_matrix(const json& j, const std::string& name, const std::st
 
 // The semantic checks shared by writer and reader.
 void validate(const TransformFile& f, const std::string& name) {
+  if (f.fit_origin && !f.fit_origin->allFinite()) fail(name, "fit_origin", "number is not finite");
   if (f.kind == TransformKind::kAffine) {
     if (!f.affine.linear.allFinite()) fail(name, "linear", "number is not finite");
     if (!f.affine.translation.allFinite()) fail(name, "translation", "number is not finite");
@@ -148,6 +149,15 @@ void validate(const TransformFile& f, const std::string& name) {
   }
   if (f.source_frame.empty()) fail(name, "source_frame", "empty");
   if (f.target_frame.empty()) fail(name, "target_frame", "empty");
+  {
+    // Each number may be finite while the map is not: 1.7e308 + 1.7e308, or s R with s = 1e308
+    // (found by fuzz/). The map `apply` uses must itself be finite.
+    const AffineTransform map = f.fit_from_source();
+    if (!map.linear.allFinite() || !map.translation.allFinite()) {
+      fail(name, f.fit_origin ? "fit_origin" : "translation",
+           "the transform overflows (scale * rotation or translation + fit_origin is not finite)");
+    }
+  }
 }
 
 std::string vector_text(const Eigen::Vector3d& v) {

@@ -415,6 +415,9 @@ Eigen::Matrix3Xd apply_transform(const TransformFile& transform, const Frame& ou
     x.col(i) = model_cartesian(source_frame, source_points.col(i));
   }
   x = transform.fit_from_source().apply(x);
+  if (!x.allFinite()) {  // a finite map can still overflow on a far point: never write inf
+    throw Error("the transform maps a point outside the range of a double");
+  }
   if (fit == output_frame) return x;
   if (fit.kind == FrameKind::kLocal || output_frame.kind == FrameKind::kLocal) {
     throw Error("cannot convert from the fit frame '" + to_string(fit) + "' to '" +
