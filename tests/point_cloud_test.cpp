@@ -1,6 +1,7 @@
 // Tests of georient/point_cloud.hpp: round trips per format, preserved properties, byte order,
 // truncation, and chunked streaming. Test files are generated in a temporary directory; the
-// reference clouds in ../shared/data (beside the checkout) are read by path (tests skip when they are absent).
+// reference clouds in ../shared/data (beside the checkout) are read by path (tests skip when they
+// are absent).
 #include "georient/point_cloud.hpp"
 
 #include <gmock/gmock.h>
