@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "georient/error.hpp"
+#include "test_util.hpp"
 
 namespace georient {
 namespace {
@@ -48,24 +49,8 @@ T get_bytes(const std::string& in, std::size_t offset, bool big_endian) {
   return v;
 }
 
-class PointCloudTest : public ::testing::Test {
+class PointCloudTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "georient_pc_XXXXXX").string();
-    ASSERT_NE(mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
-  static std::string slurp(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  static void put(const std::string& p, const std::string& contents) {
-    std::ofstream(p, std::ios::binary) << contents;
-  }
   std::size_t num_entries() const {
     return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), {}));
   }
@@ -96,8 +81,6 @@ class PointCloudTest : public ::testing::Test {
     }
     return s;
   }
-
-  std::string dir_;
 };
 
 const auto kShift = [](Eigen::Matrix3Xd& xyz) { xyz.colwise() += Eigen::Vector3d(1.0, 2.0, 3.0); };

@@ -3,10 +3,16 @@
 
 #include <gmock/gmock.h>
 
+#include <stdlib.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "georient/transform.hpp"
 
@@ -52,5 +58,33 @@ MATCHER_P2(MatrixNear, expected, tolerance,
   *result_listener << "max-abs difference " << d;
   return d <= tolerance;
 }
+
+/// A fixture with a fresh temporary directory for every test, removed afterwards, and small
+/// file helpers.
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string templ = (std::filesystem::temp_directory_path() / "georient_test_XXXXXX").string();
+    ASSERT_NE(mkdtemp(templ.data()), nullptr);
+    dir_ = templ;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  /// `name` inside the test's directory.
+  std::string path(const std::string& name) const {
+    return (std::filesystem::path(dir_) / name).string();
+  }
+  /// The whole file, bytes as they are.
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  /// Writes `contents` to `p`, bytes as they are.
+  static void put(const std::string& p, const std::string& contents) {
+    std::ofstream(p, std::ios::binary) << contents;
+  }
+  std::string dir_;
+};
 
 }  // namespace georient::testing

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "georient/error.hpp"
+#include "test_util.hpp"
 
 namespace georient {
 namespace {
@@ -19,17 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-class TransformFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string templ = (fs::temp_directory_path() / "georient_tf_XXXXXX").string();
-    ASSERT_NE(mkdtemp(templ.data()), nullptr);
-    dir_ = templ;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
-  std::string dir_;
-};
+class TransformFileTest : public testing::TempDirTest {};
 
 // A valid similarity file as text, with one key's value replaceable.
 std::string similarity_json(const std::string& key = "", const std::string& value = "") {

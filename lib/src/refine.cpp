@@ -33,6 +33,55 @@ void whiten_by_cholesky(const Eigen::Matrix<T, 3, 3>& c, const Eigen::Matrix<T, 
   out[2] = (e(2) - l20 * out[0] - l21 * out[1]) / l22;
 }
 
+// What the two residuals below share: one shifted point pair and the whitening of its error e.
+// Ceres minimises 1/2 |r|^2, so r must be whitened: with the a-priori covariance C = L L^T of e
+// (Cholesky), r = L^-1 e gives |r|^2 = e^T C^-1 e, the Mahalanobis norm of the error, i.e. r is
+// the error scaled by the square root of the information matrix C^-1 = L^-T L^-1 (the same
+// weighting as the pose_graph_3d example's sqrt_information).
+//
+// Plain weighting: C = Sigma_target (or I / w) is fixed and L^-1 is precomputed.
+// Errors in variables: C = Sigma_target + F Sigma_source F^T for the current linear part F of the
+// model (s Q for a similarity, A for an affine map), the covariance of e when the model point is
+// also observed with error (first order, exact because the model is linear in the true model
+// point); L is formed from the parameters on every evaluation.
+class WeightedPair {
+ public:
+  WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+               const Eigen::Matrix3d& sqrt_information)
+      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
+  WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
+               const Eigen::Matrix3d& target_covariance, const Eigen::Matrix3d& source_covariance)
+      : p_(source_shifted),
+        q_(target_shifted),
+        errors_in_variables_(true),
+        target_covariance_(target_covariance),
+        source_covariance_(source_covariance) {}
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+
+ protected:
+  // r = L^-1 e; `linear` (F) is used only with errors in variables.
+  template <typename T>
+  void whiten(const Eigen::Matrix<T, 3, 3>& linear, const Eigen::Matrix<T, 3, 1>& e,
+              T* residual) const {
+    if (!errors_in_variables_) {
+      Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+      r = sqrt_information_.cast<T>() * e;
+      return;
+    }
+    const Eigen::Matrix<T, 3, 3> c =
+        target_covariance_.cast<T>() + linear * source_covariance_.cast<T>() * linear.transpose();
+    whiten_by_cholesky(c, e, residual);
+  }
+
+  Eigen::Vector3d p_;
+  Eigen::Vector3d q_;
+  bool errors_in_variables_ = false;
+  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
+};
+
 // Residual of one control point for the rigid and similarity models.
 //
 // With the shifted coordinates p' = D (source - p0) and q' = target - q0 (refine.hpp), where
@@ -40,28 +89,11 @@ void whiten_by_cholesky(const Eigen::Matrix<T, 3, 3>& c, const Eigen::Matrix<T, 
 //
 //     q' = s Q p' + d,     s = exp(log_s),  Q the unit quaternion's rotation,  R = Q D,
 //
-// and the error e = q' - s Q p' - d has the a-priori covariance C (m^2). Ceres minimises 1/2 |r|^2,
-// so r must be whitened: with C = L L^T (Cholesky), r = L^-1 e gives |r|^2 = e^T C^-1 e, the
-// Mahalanobis norm of the error, i.e. r is the error scaled by the square root of the information
-// matrix C^-1 = L^-T L^-1 (the same weighting as the pose_graph_3d example's sqrt_information).
-//
-// Plain weighting: C = Sigma_target (or I / w) is fixed and L^-1 is precomputed.
-// Errors in variables: C = Sigma_target + s^2 Q Sigma' Q^T with Sigma' = D Sigma_source D, the
-// covariance of e when the model point is also observed with error (first order, exact because the
-// model is linear in the true model point); L is formed from the parameters on every evaluation.
-class SimilarityResidual {
+// and the error e = q' - s Q p' - d is whitened by WeightedPair, with F = s Q and the model
+// covariance Sigma' = D Sigma_source D (the caller applies D).
+class SimilarityResidual : public WeightedPair {
  public:
-  SimilarityResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
-                     const Eigen::Matrix3d& sqrt_information)
-      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
-  SimilarityResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
-                     const Eigen::Matrix3d& target_covariance,
-                     const Eigen::Matrix3d& source_covariance)
-      : p_(source_shifted),
-        q_(target_shifted),
-        errors_in_variables_(true),
-        target_covariance_(target_covariance),
-        source_covariance_(source_covariance) {}
+  using WeightedPair::WeightedPair;
 
   template <typename T>
   bool operator()(const T* quaternion, const T* shift, const T* log_scale, T* residual) const {
@@ -69,15 +101,11 @@ class SimilarityResidual {
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> d(shift);
     const T s = exp(log_scale[0]);
     const Eigen::Matrix<T, 3, 1> e = q_.cast<T>() - s * (q * p_.cast<T>()) - d;
-    if (!errors_in_variables_) {
-      Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-      r = sqrt_information_.cast<T>() * e;
-      return true;
-    }
-    const Eigen::Matrix<T, 3, 3> r = q.toRotationMatrix();
-    const Eigen::Matrix<T, 3, 3> c =
-        target_covariance_.cast<T>() + (s * s) * (r * source_covariance_.cast<T>() * r.transpose());
-    whiten_by_cholesky(c, e, residual);
+    // The rotation matrix is needed only for the errors-in-variables covariance.
+    const Eigen::Matrix<T, 3, 3> linear = errors_in_variables_
+                                              ? Eigen::Matrix<T, 3, 3>(s * q.toRotationMatrix())
+                                              : Eigen::Matrix<T, 3, 3>::Zero();
+    whiten(linear, e, residual);
     return true;
   }
 
@@ -92,50 +120,23 @@ class SimilarityResidual {
     return new ceres::AutoDiffCostFunction<SimilarityResidual, 3, 4, 3, 1>(
         new SimilarityResidual(p, q, target_covariance, source_covariance));
   }
-
-  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
-
- private:
-  Eigen::Vector3d p_;
-  Eigen::Vector3d q_;
-  bool errors_in_variables_ = false;
-  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
 };
 
 // Residual of one control point for the affine model: with p' = source - p0, q' = target - q0,
 //
 //     e = q' - A p' - d,     A row-major in a[9],
 //
-// whitened exactly as in SimilarityResidual: r = L^-1 e with L L^T = C, and for errors in
-// variables C = Sigma_target + A Sigma_source A^T from the current A.
-class AffineResidual {
+// whitened by WeightedPair with F = A.
+class AffineResidual : public WeightedPair {
  public:
-  AffineResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
-                 const Eigen::Matrix3d& sqrt_information)
-      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
-  AffineResidual(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
-                 const Eigen::Matrix3d& target_covariance, const Eigen::Matrix3d& source_covariance)
-      : p_(source_shifted),
-        q_(target_shifted),
-        errors_in_variables_(true),
-        target_covariance_(target_covariance),
-        source_covariance_(source_covariance) {}
+  using WeightedPair::WeightedPair;
 
   template <typename T>
   bool operator()(const T* linear, const T* shift, T* residual) const {
     const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> a(linear);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> d(shift);
     const Eigen::Matrix<T, 3, 1> e = q_.cast<T>() - a * p_.cast<T>() - d;
-    if (!errors_in_variables_) {
-      Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-      r = sqrt_information_.cast<T>() * e;
-      return true;
-    }
-    const Eigen::Matrix<T, 3, 3> c =
-        target_covariance_.cast<T>() + a * source_covariance_.cast<T>() * a.transpose();
-    whiten_by_cholesky(c, e, residual);
+    whiten(Eigen::Matrix<T, 3, 3>(a), e, residual);
     return true;
   }
 
@@ -150,16 +151,6 @@ class AffineResidual {
     return new ceres::AutoDiffCostFunction<AffineResidual, 3, 9, 3>(
         new AffineResidual(p, q, target_covariance, source_covariance));
   }
-
-  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
-
- private:
-  Eigen::Vector3d p_;
-  Eigen::Vector3d q_;
-  bool errors_in_variables_ = false;
-  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
 };
 
 // Cost, gradient max-norm and the scale-free relative gradient at the current parameter values.
