@@ -409,6 +409,30 @@ TEST(ClosedForm, DualQuaternionWithNormals) {
   EXPECT_LE(max_abs_diff(without.similarity.translation, horn.similarity.translation), 1e-11);
 }
 
+TEST(ClosedForm, ThinLinesAreAnsweredAccuratelyOrRefused) {
+  // Noise-free points in a thin cylinder around a line, aspect ratio 1e1 ... 1e6 (the [L] §3.2
+  // line degeneracy): every method either refuses (a status) or recovers the rotation to 1e-8.
+  // Never a silent wrong answer.
+  std::mt19937_64 rng(23);
+  for (double aspect : {1e1, 1e2, 3e2, 1e3, 3e3, 1e4, 1e5, 1e6}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      Eigen::Matrix3Xd p = random_points(rng, 200, 1.0);
+      p.row(1) /= aspect;
+      p.row(2) /= aspect;
+      p = random_rotation(rng) * p;
+      const Truth truth = random_truth(rng);
+      const PointMoments m = compute_moments(p, truth.apply(p));
+      for (Method method : all_methods()) {
+        const Estimate e = solve(method, m);
+        if (!e.ok()) continue;
+        EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 1e-8)
+            << method_name(method) << " aspect " << aspect << " trial " << trial << ": "
+            << status_name(e.status) << ", " << e.reason;
+      }
+    }
+  }
+}
+
 TEST(ClosedForm, HornMatrixPlanarNormalTurnedNinetyDegrees) {
   // The printed correction of [L] §2.2 divides by sqrt|tr X| = |n . u3|, zero when the rotation
   // turns the plane's normal by 90 degrees. Our form must still give the rotation.

@@ -219,12 +219,37 @@ std::optional<Estimate> check_data(Method method, const PointMoments& m, const S
                           d.source_extent(2) / d.source_extent(0), tol),
                    d);
   }
+  // The affine solution solves with Sp, whose condition is source_condition^2: its rounding
+  // error is about eps * source_condition^2. Refuse where that exceeds 1e-9 (thinner than about
+  // 1 : 2100), where the affine map is numerically, not only statistically, undetermined.
+  if (is_affine_family(method) && kEps * d.source_condition * d.source_condition > 1e-9) {
+    return failure(method, Status::kPlanar,
+                   format("source points are nearly coplanar for the affine map (condition %.3g): "
+                          "its linear part would carry rounding errors of %.1g",
+                          d.source_condition, kEps * d.source_condition * d.source_condition),
+                   d);
+  }
   if (!is_affine_family(method) && d.uniqueness_gap <= tol) {
     return failure(
         method, Status::kAmbiguous,
         format("M is rank deficient (uniqueness gap %.3g <= %.3g): several rotations fit "
                "equally well; are the correspondences right?",
                d.uniqueness_gap, tol),
+        d);
+  }
+  // The methods that go through eig(M^t M) ([L] §2.2, [M] eq. 13-17, 27) square M's condition:
+  // the eigenvectors that carry the rotation about M's dominant direction are accurate only to
+  // about eps (sigma1 / sigma2)^2 (a thin, nearly collinear configuration). Refuse where that
+  // bound exceeds 1e-9 rather than return a rotation wrong in the third digit.
+  const bool via_eig =
+      method == Method::kHornMatrix || method == Method::kExactO3 || method == Method::kExactSO3;
+  if (via_eig && kEps * (sv(0) / sv(1)) * (sv(0) / sv(1)) > 1e-9) {
+    return failure(
+        method, Status::kCollinear,
+        format("nearly collinear for this method (sigma2/sigma1 of M = %.3g): eig(M^t M) "
+               "would resolve the rotation only to %.1g; arun_svd or horn_quaternion "
+               "solve this case",
+               sv(1) / sv(0), kEps * (sv(0) / sv(1)) * (sv(0) / sv(1))),
         d);
   }
   const bool m_rank2 = sv(2) <= tol * sv(0);
