@@ -83,4 +83,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/georient/version.hpp
 # so the top CMakeLists.txt need not change — the lead may move this line).
 install(FILES ${PROJECT_SOURCE_DIR}/docs/man/georient.1 ${PROJECT_SOURCE_DIR}/docs/man/georient-solve.1
   ${PROJECT_SOURCE_DIR}/docs/man/georient-apply.1 ${PROJECT_SOURCE_DIR}/docs/man/georient-batch.1
+  ${PROJECT_SOURCE_DIR}/docs/man/georient-icp.1
   DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
