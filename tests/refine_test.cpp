@@ -20,28 +20,10 @@ using testing::add_noise;
 using testing::random_points;
 using testing::random_rotation;
 
-// A survey-like scene: model points around (1000, 2000, 100) in a 300 x 300 x 60 m block, control
-// in UTM-sized coordinates (east 5e5, north 5.5e6).
-struct Scene {
-  SimilarityTransform truth;
-  Eigen::Matrix3Xd source;
-  Eigen::Matrix3Xd clean_target;
-};
-
+using Scene = testing::SurveyScene;
 Scene make_scene(std::mt19937_64& rng, Eigen::Index n, double scale = 1.25,
                  const Eigen::Matrix3d& flip = Eigen::Matrix3d::Identity()) {
-  Scene sc;
-  sc.source = random_points(rng, n, 150.0, Eigen::Vector3d(1000, 2000, 100));
-  sc.source.row(2) = (sc.source.row(2).array() - 100.0) * 0.2 + 100.0;  // relief +-30 m
-  sc.truth.scale = scale;
-  sc.truth.rotation = random_rotation(rng);
-  const Eigen::Vector3d centre_target(500000.0, 5500000.0, 300.0);
-  sc.truth.translation =
-      centre_target - scale * sc.truth.rotation * flip * Eigen::Vector3d(1000, 2000, 100);
-  // The truth may include a reflection (flip) for the O(3) cases: target = s R D p + t.
-  sc.clean_target =
-      ((scale * sc.truth.rotation * flip) * sc.source).colwise() + sc.truth.translation;
-  return sc;
+  return testing::make_survey_scene(rng, n, scale, flip);
 }
 
 bool is_affine_projection(Method m) {

@@ -19,22 +19,9 @@ using testing::add_noise;
 using testing::random_points;
 using testing::random_rotation;
 
-struct Scene {
-  SimilarityTransform truth;
-  Eigen::Matrix3Xd source;
-  Eigen::Matrix3Xd clean_target;
-};
-
+using Scene = testing::SurveyScene;
 Scene make_scene(std::mt19937_64& rng, Eigen::Index n, double scale = 1.0002) {
-  Scene sc;
-  sc.source = random_points(rng, n, 150.0, Eigen::Vector3d(1000, 2000, 100));
-  sc.source.row(2) = (sc.source.row(2).array() - 100.0) * 0.2 + 100.0;
-  sc.truth.scale = scale;
-  sc.truth.rotation = random_rotation(rng);
-  sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
-                         scale * sc.truth.rotation * Eigen::Vector3d(1000, 2000, 100);
-  sc.clean_target = sc.truth.apply(sc.source);
-  return sc;
+  return testing::make_survey_scene(rng, n, scale);
 }
 
 // A displacement of random direction and length in [lo, hi] metres.

@@ -59,6 +59,28 @@ MATCHER_P2(MatrixNear, expected, tolerance,
   return d <= tolerance;
 }
 
+/// A survey-like scene: n model points around (1000, 2000, 100) in a 300 x 300 x 60 m block
+/// (relief +-30 m), and their images under a random similarity (optionally with a reflection
+/// `flip`: target = s R D p + t) into UTM-sized control coordinates (east 5e5, north 5.5e6).
+struct SurveyScene {
+  SimilarityTransform truth;  ///< s, R, t (R without the flip)
+  Eigen::Matrix3Xd source;
+  Eigen::Matrix3Xd clean_target;
+};
+inline SurveyScene make_survey_scene(std::mt19937_64& rng, Eigen::Index n, double scale,
+                                     const Eigen::Matrix3d& flip = Eigen::Matrix3d::Identity()) {
+  SurveyScene sc;
+  sc.source = random_points(rng, n, 150.0, Eigen::Vector3d(1000, 2000, 100));
+  sc.source.row(2) = (sc.source.row(2).array() - 100.0) * 0.2 + 100.0;
+  sc.truth.scale = scale;
+  sc.truth.rotation = random_rotation(rng);
+  sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
+                         scale * sc.truth.rotation * flip * Eigen::Vector3d(1000, 2000, 100);
+  sc.clean_target =
+      ((scale * sc.truth.rotation * flip) * sc.source).colwise() + sc.truth.translation;
+  return sc;
+}
+
 /// A fixture with a fresh temporary directory for every test, removed afterwards, and small
 /// file helpers.
 class TempDirTest : public ::testing::Test {
