@@ -5,7 +5,10 @@
 //   stream/N        sum of every coordinate of source and target (the memory-bandwidth floor),
 //   moments/N       georient::compute_moments (the one pass shared by every method),
 //   umeyama/N       Eigen::umeyama(source, target, false) (rigid, like the georient methods),
-//   solve/METHOD/N  georient::solve(METHOD, source, target): a full solve from the points.
+//   solve/METHOD/N  georient::solve(METHOD, source, target): a full solve from the points,
+//                   with every number of Diagnostics,
+//   status_only/METHOD/N  the same with SolveOptions::diagnostics = false (status, reason and
+//                   transform, as inside RANSAC or ICP loops).
 // Every benchmark reports items_per_second (solves per second) and, for the solvers, the
 // rotation error (rad) and translation error of that very problem against the truth, so the
 // accuracy is checked inside the same run (rot_err, t_err counters; a solver whose error exceeds
@@ -91,11 +94,13 @@ void bm_umeyama(benchmark::State& state, Eigen::Index n) {
   report_error(state, p, m.topLeftCorner<3, 3>(), m.topRightCorner<3, 1>());
 }
 
-void bm_solve(benchmark::State& state, Method method, Eigen::Index n) {
+void bm_solve(benchmark::State& state, Method method, Eigen::Index n, bool diagnostics) {
   const Problem& p = problem(n);
+  SolveOptions options;
+  options.diagnostics = diagnostics;
   Estimate e;
   for (auto _ : state) {
-    e = solve(method, p.source, p.target);
+    e = solve(method, p.source, p.target, options);
     benchmark::DoNotOptimize(e);
   }
   state.SetItemsProcessed(state.iterations());
@@ -139,7 +144,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const double stream = lookup("stream" + suffix);
       const double umeyama = lookup("umeyama" + suffix);
       std::vector<std::string> names = {"moments", "umeyama"};
-      for (Method m : all_methods()) names.push_back(std::string("solve/") + method_name(m));
+      for (const char* kind : {"solve/", "status_only/"}) {
+        for (Method m : all_methods()) names.push_back(kind + std::string(method_name(m)));
+      }
       for (const std::string& name : names) {
         const double t = lookup(name + suffix);
         if (t <= 0) continue;
@@ -179,7 +186,12 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kNanosecond);
     for (Method m : all_methods()) {
       benchmark::RegisterBenchmark((std::string("solve/") + method_name(m) + suffix).c_str(),
-                                   bm_solve, m, n)
+                                   bm_solve, m, n, true)
+          ->Unit(benchmark::kNanosecond);
+    }
+    for (Method m : all_methods()) {
+      benchmark::RegisterBenchmark((std::string("status_only/") + method_name(m) + suffix).c_str(),
+                                   bm_solve, m, n, false)
           ->Unit(benchmark::kNanosecond);
     }
   }

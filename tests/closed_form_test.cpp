@@ -283,6 +283,77 @@ TEST_P(ClosedFormTest, NegativeWeightIsACallerError) {
   EXPECT_THROW(solve(method(), p, p.leftCols(4)), Error);
 }
 
+TEST_P(ClosedFormTest, StatusOnlySolveChangesNothingButTheDiagnostics) {
+  // SolveOptions::diagnostics = false must reach the full solve's status and reason and the very
+  // same transform, on clear and on degenerate or borderline data alike; only the numbers of
+  // Diagnostics may be left out (NaN), and then only where the cheap certificate applied.
+  struct Case {
+    const char* name;
+    Eigen::Vector3d axes;  // the source is random_points scaled by these
+    double noise = 0.0;
+    bool mirror = false;
+    ScaleMode scale = ScaleMode::kFixed;
+  };
+  const double tol = SolveOptions().degeneracy_tolerance;
+  const std::vector<Case> cases = {
+      {"cube", {1, 1, 1}},
+      {"noisy", {1, 1, 1}, 0.05},
+      {"flat 1e-2", {1, 1, 1e-2}},
+      {"flat 1e-4 noisy", {1, 1, 1e-4}, 1e-3},
+      {"thin 1e-3", {1, 1e-3, 1e-3}},
+      {"planar", {1, 1, 0}},
+      {"planar within tolerance", {1, 1, 0.5 * tol}},
+      {"flat just above tolerance", {1, 1, 3 * tol}},
+      {"collinear", {1, 0, 0}},
+      {"nearly collinear at the tolerance", {1, 1.5 * tol, 1.5 * tol}},
+      {"coincident", {0, 0, 0}},
+      {"mirrored", {1, 0.5, 0.3}, 0.0, true},
+      {"umeyama scale", {1, 0.7, 0.4}, 0.01, false, ScaleMode::kUmeyama},
+      {"symmetric scale", {1, 0.7, 0.4}, 0.01, false, ScaleMode::kHornSymmetric},
+  };
+  int certified = 0;
+  for (const Case& c : cases) {
+    if (method() == Method::kAffine && c.scale != ScaleMode::kFixed) continue;  // no such mode
+    for (Eigen::Index n : {4, 7, 60}) {
+      const Eigen::Matrix3Xd p = c.axes.asDiagonal() * random_points(rng_, n, 1.0) +
+                                 Eigen::Vector3d(5e5, 5.2e6, 300.0).replicate(1, n);
+      const Truth truth = random_truth(rng_);
+      Eigen::Matrix3d linear = (c.scale == ScaleMode::kFixed ? 1.0 : 2.5) * truth.rotation;
+      if (c.mirror) linear = linear * Eigen::Vector3d(1.0, 1.0, -1.0).asDiagonal();
+      const Eigen::Matrix3Xd q =
+          add_noise(rng_, (linear * p).colwise() + truth.translation, c.noise);
+      Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
+      w(n / 2) = n > 4 ? 0.0 : 1.0;  // a weighted-out point where there are enough
+      SolveOptions full;
+      full.scale = c.scale;
+      SolveOptions quick = full;
+      quick.diagnostics = false;
+      const Estimate a = solve(method(), p, q, w, full);
+      const Estimate b = solve(method(), p, q, w, quick);
+      const std::string where = std::string(c.name) + ", n = " + std::to_string(n);
+      ASSERT_EQ(a.status, b.status) << where << ": " << a.reason << " / " << b.reason;
+      EXPECT_EQ(a.reason, b.reason) << where;
+      EXPECT_EQ(a.affine.linear, b.affine.linear) << where;
+      EXPECT_EQ(a.affine.translation, b.affine.translation) << where;
+      EXPECT_EQ(a.similarity.scale, b.similarity.scale) << where;
+      EXPECT_EQ(a.diagnostics.num_points, b.diagnostics.num_points) << where;
+      if (std::isnan(b.diagnostics.source_extent(0))) {
+        ++certified;  // the cheap path: it answers only clearly determined cases with kOk
+        EXPECT_EQ(b.status, Status::kOk) << where;
+        // det M > 0 is part of the certificate; the affine method does not look at M.
+        EXPECT_EQ(b.diagnostics.cross_det_sign, method() == Method::kAffine ? 0 : 1) << where;
+        if (method() != Method::kAffine) EXPECT_EQ(a.diagnostics.cross_det_sign, 1) << where;
+      } else {  // the full path: every number as in the full solve
+        EXPECT_EQ(a.diagnostics.source_extent, b.diagnostics.source_extent) << where;
+        EXPECT_EQ(a.diagnostics.cross_singular_values, b.diagnostics.cross_singular_values)
+            << where;
+      }
+    }
+  }
+  // The certificate does apply to the clear cases (cube, noisy, flat 1e-2, scale modes, ...).
+  EXPECT_GE(certified, 10);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllMethods, ClosedFormTest, ::testing::ValuesIn(all_methods()),
                          [](const auto& info) { return std::string(method_name(info.param)); });
 
@@ -484,6 +555,39 @@ TEST(ClosedForm, DiagnosticsDescribeTheConfiguration) {
       d.uniqueness_gap,
       (d.cross_singular_values(1) + d.cross_singular_values(2)) / d.cross_singular_values(0),
       1e-12);
+}
+
+TEST(ClosedForm, HornQuarticPathMatchesTheNearestRotation) {
+  // kHornQuaternion's fast path (Newton on the characteristic quartic, eigenvector from the
+  // adjugate) against the SVD solution of the same M, on clear and thin configurations; it must
+  // answer well-spread sets and hand over (nullopt) where the top eigenvalue is not simple.
+  std::mt19937_64 rng(99);
+  for (double thin : {1.0, 0.3, 1e-2, 1e-3}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Eigen::Matrix3Xd p =
+          Eigen::Vector3d(1.0, thin, thin).asDiagonal() * random_points(rng, 4 + trial % 20, 1.0);
+      const Truth truth = random_truth(rng);
+      const Eigen::Matrix3Xd q = add_noise(rng, truth.apply(p), trial % 2 == 0 ? 0.0 : 1e-3 * thin);
+      const PointMoments m = compute_moments(p, q);
+      const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
+      const auto v = detail::horn_quaternion_by_quartic(m.cross_covariance, upper);
+      // Thin sets may hand over (the residual test is strict); well-spread ones must not.
+      if (thin < 0.3 && !v) continue;
+      ASSERT_TRUE(v.has_value()) << "thin " << thin << " trial " << trial;
+      EXPECT_NEAR(v->norm(), 1.0, 1e-15);
+      const Eigen::Matrix3d r =
+          Eigen::Quaterniond((*v)(0), (*v)(1), (*v)(2), (*v)(3)).toRotationMatrix();
+      const Eigen::Matrix3d reference = solve(Method::kArunSvd, p, q).similarity.rotation;
+      // Both are accurate to about eps sigma1 / sigma2 of M (the eigen-gap over the scale).
+      EXPECT_LE(rotation_angle_between(r, reference), 2e-14 / thin) << thin << " " << trial;
+    }
+  }
+  // Not simple: M = 0 (no data), rank 1 (a line: lambda1 = lambda2), and a mirror with equal
+  // singular values (-I: a triple top eigenvalue).
+  const Eigen::Matrix3d line = Eigen::Vector3d(1, 2, 3) * Eigen::Vector3d(0.5, -1, 2).transpose();
+  EXPECT_FALSE(detail::horn_quaternion_by_quartic(Eigen::Matrix3d::Zero(), 1.0).has_value());
+  EXPECT_FALSE(detail::horn_quaternion_by_quartic(line, line.norm()).has_value());
+  EXPECT_FALSE(detail::horn_quaternion_by_quartic(-Eigen::Matrix3d::Identity(), 3.0).has_value());
 }
 
 TEST(ClosedForm, MethodNamesRoundTrip) {

@@ -2,7 +2,10 @@
 // offsets, weights, and the caller-error checks.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "georient/error.hpp"
 #include "georient/moments.hpp"
@@ -64,22 +67,74 @@ TEST(Moments, MatchesTwoPassReferenceAtEcefMagnitude) {
   }
 }
 
-TEST(Moments, UnweightedPassAnyCountMatchesReference) {
-  // The unweighted pass works on pairs of points in blocks of 256 pairs: every count, odd or
-  // even, below or across block boundaries, must give the two-pass result.
-  std::mt19937_64 rng(7);
-  for (Eigen::Index n : {1, 2, 3, 4, 5, 511, 512, 513, 1025, 3001}) {
-    const Eigen::Matrix3Xd p = random_points(rng, n, 50.0, Eigen::Vector3d(6.4e6, 0, 0));
-    const Eigen::Matrix3Xd q = random_points(rng, n, 50.0, Eigen::Vector3d(0, 4.4e6, 1e6));
-    const PointMoments m = compute_moments(p, q);
-    const Reference ref = two_pass(p, q, Eigen::VectorXd::Ones(n));
-    const double scale = 2500.0 * static_cast<double>(n);
-    EXPECT_EQ(m.num_points, n);
-    EXPECT_EQ(m.weight_sum, static_cast<double>(n));
-    EXPECT_LE(max_abs_diff(m.source_centroid, ref.pc), 2e-9) << n;
-    EXPECT_LE(max_abs_diff(m.cross_covariance, ref.cross) / scale, 1e-14) << n;
-    EXPECT_LE(max_abs_diff(m.source_scatter, ref.sp) / scale, 1e-14) << n;
-    EXPECT_LE(max_abs_diff(m.target_scatter, ref.sq) / scale, 1e-14) << n;
+// The unit-weight loops (moments.hpp, detail::MomentsKernel) available here.
+std::vector<detail::MomentsKernel> kernels() {
+  std::vector<detail::MomentsKernel> k = {detail::MomentsKernel::kPortable};
+  if (detail::moments_kernel_available(detail::MomentsKernel::kAvx2Fma)) {
+    k.push_back(detail::MomentsKernel::kAvx2Fma);
+  }
+  return k;
+}
+
+TEST(Moments, EveryKernelMatchesReferenceAtAnyCountAndStride) {
+  // Counts below, at and across the 256-point blocks (and the 256-block level above them), odd
+  // and even; contiguous and strided storage (the AVX2 loop reads a fourth lane past each point).
+  std::mt19937_64 rng(11);
+  for (detail::MomentsKernel kernel : kernels()) {
+    const std::string name = detail::moments_kernel_name(kernel);
+    for (Eigen::Index n : {1, 2, 3, 4, 5, 255, 256, 257, 1023, 65537}) {
+      Eigen::Matrix<double, 6, Eigen::Dynamic> records(6, n);
+      records.topRows(3) = random_points(rng, n, 50.0, Eigen::Vector3d(6.4e6, 0, 0));
+      records.bottomRows(3) = random_points(rng, n, 50.0, Eigen::Vector3d(0, 4.4e6, 1e6));
+      const Eigen::Matrix3Xd p = records.topRows(3), q = records.bottomRows(3);
+      Eigen::Map<const Eigen::Matrix3Xd, 0, Eigen::OuterStride<>> ps(records.data(), 3, n,
+                                                                     Eigen::OuterStride<>(6));
+      const PointMoments m = detail::compute_moments(p, q, kernel);
+      const PointMoments strided = detail::compute_moments(ps, q, kernel);
+      const Reference ref = two_pass(p, q, Eigen::VectorXd::Ones(n));
+      const double scale = 2500.0 * static_cast<double>(n);
+      EXPECT_EQ(m.num_points, n) << name;
+      EXPECT_LE(max_abs_diff(m.source_centroid, ref.pc), 2e-9) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.target_centroid, ref.qc), 2e-9) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.cross_covariance, ref.cross) / scale, 1e-14) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.source_scatter, ref.sp) / scale, 1e-14) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.target_scatter, ref.sq) / scale, 1e-14) << name << " " << n;
+      EXPECT_EQ(m.source_scatter, m.source_scatter.transpose()) << name;
+      EXPECT_EQ(strided.cross_covariance, m.cross_covariance) << name << " " << n;
+      EXPECT_EQ(strided.source_scatter, m.source_scatter) << name << " " << n;
+    }
+  }
+}
+
+TEST(Moments, EveryKernelFlagsANonFiniteCoordinateAnywhere) {
+  for (detail::MomentsKernel kernel : kernels()) {
+    for (double bad : {std::numeric_limits<double>::quiet_NaN(),
+                       std::numeric_limits<double>::infinity(), 1e200 /* square overflows */}) {
+      for (Eigen::Index n : {1, 4, 7}) {
+        // A single point is its own reference, so 1e200 there is shifted to 0: finite, rightly.
+        if (n == 1 && std::isfinite(bad)) continue;
+        for (Eigen::Index k = 0; k < 3 * n; ++k) {
+          Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, n), q = Eigen::Matrix3Xd::Random(3, n);
+          p.data()[k] = bad;
+          EXPECT_FALSE(detail::compute_moments(p, q, kernel).finite)
+              << detail::moments_kernel_name(kernel) << " source " << k << " of " << n;
+          p.data()[k] = 0.5;
+          q.data()[k] = bad;
+          EXPECT_FALSE(detail::compute_moments(p, q, kernel).finite)
+              << detail::moments_kernel_name(kernel) << " target " << k << " of " << n;
+        }
+      }
+    }
+  }
+}
+
+TEST(Moments, AutoKernelIsTheBestAvailable) {
+  const bool avx2 = detail::moments_kernel_available(detail::MomentsKernel::kAvx2Fma);
+  EXPECT_STREQ(detail::moments_kernel_name(detail::MomentsKernel::kAuto),
+               avx2 ? "avx2_fma" : "portable");
+  if (!avx2) {
+    const Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 4);
+    EXPECT_THROW(detail::compute_moments(p, p, detail::MomentsKernel::kAvx2Fma), Error);
   }
 }
 

@@ -66,7 +66,7 @@ std::string format(const char* fmt, double a, double b = 0.0) {
 // clamped to 0 (the scatter is positive semi-definite).
 Eigen::Vector3d principal_extents(const Eigen::Matrix3d& scatter, double weight_sum) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter / weight_sum, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+  const Eigen::Vector3d& ev = eig.eigenvalues();  // ascending
   return {std::sqrt(std::max(ev(2), 0.0)), std::sqrt(std::max(ev(1), 0.0)),
           std::sqrt(std::max(ev(0), 0.0))};
 }
@@ -143,7 +143,14 @@ Eigen::Matrix4d sum_qt_w(const Eigen::Matrix3d& c) {
 
 struct Prepared {
   Diagnostics diagnostics;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd;  // of M
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd;  // of M, when has_svd
+  bool has_svd = false;
+  // The SVD of M, computed on first use (a status-only solve reaches the SVD methods without it).
+  const Eigen::JacobiSVD<Eigen::Matrix3d>& svd_of(const Eigen::Matrix3d& m) {
+    if (!has_svd) svd.compute(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    has_svd = true;
+    return svd;
+  }
 };
 
 Estimate failure(Method method, Status status, std::string reason, const Diagnostics& d) {
@@ -175,8 +182,7 @@ std::optional<Estimate> check_data(Method method, const PointMoments& m, const S
   const double w = m.weight_sum;
   d.source_extent = principal_extents(m.source_scatter, w);
   d.target_extent = principal_extents(m.target_scatter, w);
-  prep.svd.compute(m.cross_covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = prep.svd.singularValues();
+  const Eigen::Vector3d sv = prep.svd_of(m.cross_covariance).singularValues();
   d.cross_singular_values = sv / w;
   const double tol = opt.degeneracy_tolerance;
   const double det_sign = prep.svd.matrixU().determinant() * prep.svd.matrixV().determinant() *
@@ -271,6 +277,195 @@ std::optional<Estimate> check_data(Method method, const PointMoments& m, const S
   return std::nullopt;
 }
 
+// Status-only solves (SolveOptions::diagnostics == false): instead of the eigenvalues and
+// singular values of check_data(), bounds from the coefficients of the characteristic
+// polynomials, a few dozen flops. For a scatter S with eigenvalues l1 >= l2 >= l3 >= 0, trace t,
+// sum of principal 2x2 minors i2 = l1 l2 + l1 l3 + l2 l3 <= 3 l1 l2 and det d = l1 l2 l3:
+//     l1 >= t / 3,    l2 / l1 >= i2 / (3 t^2),    l3 / l1 >= d / (t i2);
+// for M with singular values s1 >= s2 >= s3, ||M||_F^2 = tm >= s1^2, ||cof M||_F^2 = gm =
+// s1^2 s2^2 + s1^2 s3^2 + s2^2 s3^2 <= 3 s1^2 s2^2 (Cauchy-Binet: the invariants of M^t M) and
+// det M = +-s1 s2 s3:
+//     (s2 / s1)^2 >= gm / (3 tm^2),    s3 / s1 >= |det M| / sqrt(gm tm).
+// `certified` is true only when these bounds, less a rounding allowance of kSlack times the size
+// of each coefficient, prove that every check of check_data() passes and det M > 0 (so the
+// status can only be kOk). Anything else (a degenerate, thin, mirrored or unclear case) goes the
+// full way, so both kinds of solve reach the same status with the same reason.
+constexpr double kSlack = 64.0 * kEps;
+
+struct ScatterBounds {
+  double trace, minors, det;
+};
+ScatterBounds scatter_bounds(const Eigen::Matrix3d& s) {
+  const Eigen::Vector3d c0 = s.col(1).cross(s.col(2)), c1 = s.col(2).cross(s.col(0)),
+                        c2 = s.col(0).cross(s.col(1));  // the columns of cof S
+  return {s.trace(), c0(0) + c1(1) + c2(2), s.col(0).dot(c0)};
+}
+
+// ||M||_F^2, ||cof M||_F^2 and det M: the coefficients of det(lambda I - M^t M) (lambda^3 - tm
+// lambda^2 + gm lambda - det^2) and, with them, of Horn's quartic (horn_quaternion()).
+struct CrossInvariants {
+  double tm, gm, det;
+};
+CrossInvariants cross_invariants(const Eigen::Matrix3d& c) {
+  const Eigen::Vector3d c0 = c.col(1).cross(c.col(2)), c1 = c.col(2).cross(c.col(0)),
+                        c2 = c.col(0).cross(c.col(1));  // the columns of cof M
+  return {c.squaredNorm(), c0.squaredNorm() + c1.squaredNorm() + c2.squaredNorm(),
+          c.col(0).dot(c0)};
+}
+
+bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
+               CrossInvariants& invariants) {
+  if (!m.finite || m.num_points < minimum_points(method)) return false;
+  const double tol2 = opt.degeneracy_tolerance * opt.degeneracy_tolerance;
+  const auto spread = [&](const Eigen::Matrix3d& scatter, const Eigen::Vector3d& reference,
+                          bool need_volume) {
+    const ScatterBounds b = scatter_bounds(scatter);
+    const double floor = 64.0 * kEps * std::max(1.0, reference.cwiseAbs().maxCoeff());
+    if (!(b.trace / (3.0 * m.weight_sum) > floor * floor)) return false;  // coincident?
+    const double t2 = b.trace * b.trace;
+    if (!((b.minors - kSlack * t2) / (3.0 * t2) > tol2)) return false;  // collinear?
+    // Planar, or so thin that the affine solve would round to > 1e-9 (check_data())?
+    return !need_volume || (b.det - kSlack * t2 * b.trace) / (b.trace * b.minors) >
+                               1.01 * std::max(tol2, kEps / 1e-9);
+  };
+  const bool affine = is_affine_family(method);
+  if (!spread(m.source_scatter, m.source_reference, affine) ||
+      !spread(m.target_scatter, m.target_reference, false)) {
+    return false;
+  }
+  if (method == Method::kAffine) return true;  // no orthogonal factor, no statement about M
+  invariants = cross_invariants(m.cross_covariance);
+  const auto [tm, gm, det] = invariants;
+  // det M > 0 with s3 / s1 > tol: not rank deficient, no reflection, uniqueness gap > tol.
+  if (!((det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > opt.degeneracy_tolerance)) {
+    return false;
+  }
+  // The eig(M^t M) methods also need eps (s1 / s2)^2 <= 1e-9 (check_data()).
+  const bool via_eig =
+      method == Method::kHornMatrix || method == Method::kExactO3 || method == Method::kExactSO3;
+  return !via_eig || (gm - kSlack * tm * tm) / (3.0 * tm * tm) > 1.01 * kEps / 1e-9;
+}
+
+// The eigenvector of a simple eigenvalue lambda of a symmetric 4x4 K: a column of the adjugate
+// of A = K - lambda I, which has rank one, c q q^t. The column of the largest diagonal cofactor is
+// taken (|c| q_j^2 largest). The cofactors come from the 2x2 minors of rows 0-1 (s) and rows
+// 2-3 (c) of A (Laplace expansion). Returns false when even the largest is negligible (lambda not
+// simple); `scale` bounds the magnitude of every eigenvalue.
+bool adjugate_eigenvector(const Eigen::Matrix4d& k, double lambda, double scale,
+                          Eigen::Vector4d& q) {
+  Eigen::Matrix4d a = k;
+  a.diagonal().array() -= lambda;
+  const double s0 = a(0, 0) * a(1, 1) - a(1, 0) * a(0, 1),
+               s1 = a(0, 0) * a(1, 2) - a(1, 0) * a(0, 2);
+  const double s2 = a(0, 0) * a(1, 3) - a(1, 0) * a(0, 3),
+               s3 = a(0, 1) * a(1, 2) - a(1, 1) * a(0, 2);
+  const double s4 = a(0, 1) * a(1, 3) - a(1, 1) * a(0, 3),
+               s5 = a(0, 2) * a(1, 3) - a(1, 2) * a(0, 3);
+  const double c5 = a(2, 2) * a(3, 3) - a(3, 2) * a(2, 3),
+               c4 = a(2, 1) * a(3, 3) - a(3, 1) * a(2, 3);
+  const double c3 = a(2, 1) * a(3, 2) - a(3, 1) * a(2, 2),
+               c2 = a(2, 0) * a(3, 3) - a(3, 0) * a(2, 3);
+  const double c1 = a(2, 0) * a(3, 2) - a(3, 0) * a(2, 2),
+               c0 = a(2, 0) * a(3, 1) - a(3, 0) * a(2, 1);
+  const double d[4] = {
+      a(1, 1) * c5 - a(1, 2) * c4 + a(1, 3) * c3, a(0, 0) * c5 - a(0, 2) * c2 + a(0, 3) * c1,
+      a(3, 0) * s4 - a(3, 1) * s2 + a(3, 3) * s0, a(2, 0) * s3 - a(2, 1) * s1 + a(2, 2) * s0};
+  int j = 0;
+  for (int i = 1; i < 4; ++i) {
+    if (std::abs(d[i]) > std::abs(d[j])) j = i;
+  }
+  if (!(std::abs(d[j]) > 1e-12 * scale * scale * scale)) return false;
+  switch (j) {  // column j of adj A (symmetric)
+    case 0:
+      q << d[0], -a(1, 0) * c5 + a(1, 2) * c2 - a(1, 3) * c1,
+          a(1, 0) * c4 - a(1, 1) * c2 + a(1, 3) * c0, -a(1, 0) * c3 + a(1, 1) * c1 - a(1, 2) * c0;
+      break;
+    case 1:
+      q << -a(0, 1) * c5 + a(0, 2) * c4 - a(0, 3) * c3, d[1],
+          -a(0, 0) * c4 + a(0, 1) * c2 - a(0, 3) * c0, a(0, 0) * c3 - a(0, 1) * c1 + a(0, 2) * c0;
+      break;
+    case 2:
+      q << a(3, 1) * s5 - a(3, 2) * s4 + a(3, 3) * s3, -a(3, 0) * s5 + a(3, 2) * s2 - a(3, 3) * s1,
+          d[2], -a(3, 0) * s3 + a(3, 1) * s1 - a(3, 2) * s0;
+      break;
+    default:
+      q << -a(2, 1) * s5 + a(2, 2) * s4 - a(2, 3) * s3, a(2, 0) * s5 - a(2, 2) * s2 + a(2, 3) * s1,
+          -a(2, 0) * s4 + a(2, 1) * s2 - a(2, 3) * s0, d[3];
+      break;
+  }
+  q /= std::sqrt(q.squaredNorm());
+  return true;
+}
+
+// Horn (1987, §4.C) finds the largest eigenvalue of his 4x4 matrix as the largest root of its
+// characteristic quartic. Here: Newton's method from an upper bound (monotone: above the largest
+// root the quartic is increasing and convex), then the eigenvector from the adjugate. That vector
+// carries the root's rounding divided by the eigen-gap; where a bound says this may exceed 4 eps,
+// the vector is computed once more at its Rayleigh quotient, which is exact to second order, so
+// the error is then only that of the cofactors (eps times sigma1 / sigma2), the accuracy of a
+// general symmetric eigen-solver, at a fraction of its cost. Returns false when
+// the iteration does not settle or the root is not simple (the caller then uses the general
+// solver). `second`, if given, receives the next eigenvalue (the largest root of the deflated
+// cubic, by Newton's method from lambda1).
+bool top_eigenpair_quartic(const Eigen::Matrix4d& k, const double (&coefficients)[4], double upper,
+                           Eigen::Vector4d& q, double& lambda1, double* second) {
+  // det(lambda I - K) = lambda^4 + a3 lambda^3 + a2 lambda^2 + a1 lambda + a0.
+  const double a3 = coefficients[0], a2 = coefficients[1], a1 = coefficients[2],
+               a0 = coefficients[3];
+  double lambda = upper;
+  bool settled = false;
+  for (int it = 0; it < 100; ++it) {
+    const double p = (((lambda + a3) * lambda + a2) * lambda + a1) * lambda + a0;
+    const double dp = ((4.0 * lambda + 3.0 * a3) * lambda + 2.0 * a2) * lambda + a1;
+    if (!(p > 0.0)) {  // at the root within rounding (or NaN: refused below)
+      settled = true;
+      break;
+    }
+    if (!(dp > 0.0)) break;  // not above the largest root after all
+    const double step = p / dp;
+    lambda -= step;
+    if (step <= 4.0 * kEps * std::abs(lambda)) {
+      settled = true;
+      break;
+    }
+  }
+  if (!settled || !std::isfinite(lambda)) return false;
+  if (!adjugate_eigenvector(k, lambda, upper, q)) return false;
+  // The root's rounding is about eps S / p'(lambda), S the sum of the magnitudes of the Horner
+  // terms, and turns q by that over the eigen-gap lambda1 - lambda2 = p' / ((lambda1 - lambda3)
+  // (lambda1 - lambda4)) >= 2 p' / p''. Refine when that bound exceeds 4 eps (measured on random
+  // 4-point sets: about half of them, nearly all thin ones, none at N = 100; the result is then
+  // as accurate as with refinement always).
+  const double l2 = lambda * lambda;
+  const double size = l2 * l2 + std::abs(a3) * l2 * std::abs(lambda) + std::abs(a2) * l2 +
+                      std::abs(a1) * std::abs(lambda) + std::abs(a0);
+  const double slope = ((4.0 * lambda + 3.0 * a3) * lambda + 2.0 * a2) * lambda + a1;
+  const double curvature = (12.0 * lambda + 6.0 * a3) * lambda + 2.0 * a2;
+  if (size * curvature > 8.0 * slope * slope) {
+    const Eigen::Vector4d v = q;
+    if (!adjugate_eigenvector(k, v.dot(k * v), upper, q)) return false;
+  }
+  // Accept only what a backward-stable solver would give: q an exact eigenvector of a matrix
+  // within a few dozen ulp of K. (Otherwise, e.g. for a thin configuration, the general solver.)
+  lambda1 = q.dot(k * q);
+  if (!((k * q - lambda1 * q).norm() <= 64.0 * kEps * k.norm())) return false;
+  if (second != nullptr) {
+    // (lambda - lambda1)(lambda^3 + b2 lambda^2 + b1 lambda + b0) = the quartic.
+    const double b2 = a3 + lambda1, b1 = a2 + lambda1 * b2, b0 = a1 + lambda1 * b1;
+    double mu = lambda1;
+    for (int it = 0; it < 100; ++it) {
+      const double p = ((mu + b2) * mu + b1) * mu + b0;
+      const double dp = (3.0 * mu + 2.0 * b2) * mu + b1;
+      const double step = p / dp;
+      if (!(step > 0.0) || !(dp > 0.0)) break;
+      mu -= step;
+      if (step <= 4.0 * kEps * std::abs(mu)) break;
+    }
+    *second = mu;
+  }
+  return true;
+}
+
 // [L] §2.4 and eq. 3: Walker, Shao & Volz. With r the rotation quaternion and s the dual part,
 // the residual of a point pair, multiplied on the right by r (which preserves its norm), is
 //   (d - R m - T) ⊗ r = (Q(d) - W(m)) r - 2 s,   with s = T ⊗ r / 2,
@@ -310,17 +505,46 @@ Eigen::Quaterniond walker_rotation(const PointMoments& m, const NormalPairs* nor
 }
 
 // [L] §2.3: Horn's unit quaternion; the eigenvector of the largest eigenvalue of P, built from
-// H = M^t exactly as printed in [L] (scalar part first).
-Eigen::Quaterniond horn_quaternion(const Eigen::Matrix3d& m, double& eigen_gap) {
+// H = M^t exactly as printed in [L] (scalar part first). `upper` bounds that eigenvalue from
+// above: max <R, M> <= sum |q'| |p'| <= sqrt(tr Sp tr Sq) (Cauchy-Schwarz; equal for noise-free
+// data, so Newton's method starts at the root). eigen_gap is computed when asked for (non-null).
+Eigen::Matrix4d horn_p(const Eigen::Matrix3d& m) {
   const Eigen::Matrix3d h = m.transpose();
   Eigen::Matrix4d p;
   p << h(0, 0) + h(1, 1) + h(2, 2), h(1, 2) - h(2, 1), h(2, 0) - h(0, 2), h(0, 1) - h(1, 0),
       h(1, 2) - h(2, 1), h(0, 0) - h(1, 1) - h(2, 2), h(0, 1) + h(1, 0), h(2, 0) + h(0, 2),
       h(2, 0) - h(0, 2), h(0, 1) + h(1, 0), h(1, 1) - h(0, 0) - h(2, 2), h(1, 2) + h(2, 1),
       h(0, 1) - h(1, 0), h(2, 0) + h(0, 2), h(1, 2) + h(2, 1), h(2, 2) - h(1, 1) - h(0, 0);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(p);
-  const Eigen::Vector4d q = eig.eigenvectors().col(3);  // largest eigenvalue
-  eigen_gap = eig.eigenvalues()(3) - eig.eigenvalues()(2);
+  return p;
+}
+
+// The quartic path for P = horn_p(m); false where the general solver must take over.
+bool horn_eigenvector_by_quartic(const Eigen::Matrix4d& p, const CrossInvariants& invariants,
+                                 double upper, Eigen::Vector4d& q, double* eigen_gap) {
+  // P has eigenvalues s1 + s2 + s3', s1 - s2 - s3', -s1 + s2 - s3', -s1 - s2 + s3' (s3' = sgn(det
+  // M) s3), so with Newton's identities its characteristic polynomial is
+  //     lambda^4 - 2 tm lambda^2 - 8 det M lambda + tm^2 - 4 gm        (cross_invariants()).
+  const auto [tm, gm, det] = invariants;
+  const double coefficients[4] = {0.0, -2.0 * tm, -8.0 * det, tm * tm - 4.0 * gm};
+  double lambda1 = 0.0, lambda2 = 0.0;
+  if (!top_eigenpair_quartic(p, coefficients, upper * (1.0 + 8.0 * kEps), q, lambda1,
+                             eigen_gap != nullptr ? &lambda2 : nullptr)) {
+    return false;
+  }
+  if (eigen_gap != nullptr) *eigen_gap = lambda1 - lambda2;
+  return true;
+}
+
+Eigen::Quaterniond horn_quaternion(const Eigen::Matrix3d& m, const CrossInvariants& invariants,
+                                   double upper, double* eigen_gap) {
+  const Eigen::Matrix4d p = horn_p(m);
+  Eigen::Vector4d q;
+  if (!horn_eigenvector_by_quartic(p, invariants, upper, q, eigen_gap)) {
+    // Not a simple root, or the iteration did not settle: the general solver.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(p);
+    q = eig.eigenvectors().col(3);  // largest eigenvalue
+    if (eigen_gap != nullptr) *eigen_gap = eig.eigenvalues()(3) - eig.eigenvalues()(2);
+  }
   return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
 }
 
@@ -347,6 +571,7 @@ double scale_for(const PointMoments& m, const Eigen::Matrix3d& r, ScaleMode mode
 const std::vector<Method>& all_methods() {
   static const std::vector<Method> methods = [] {
     std::vector<Method> v;
+    v.reserve(kMethods.size());
     for (const auto& m : kMethods) v.push_back(m.method);
     return v;
   }();
@@ -415,8 +640,22 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
     throw Error("solve: the affine method has no separate scale; use ScaleMode::kFixed");
   }
   Prepared prep;
-  if (auto fail = check_data(method, m, options, prep)) return *std::move(fail);
-  Diagnostics& d = prep.diagnostics;
+  std::optional<CrossInvariants> invariants;  // computed by certified(), or on first use
+  if (!options.diagnostics && certified(method, m, options, invariants.emplace())) {
+    // Status-only: certified() proved what check_data() would find; its numbers stay NaN.
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    Diagnostics& d = prep.diagnostics;
+    d.num_points = m.num_points;
+    d.weight_sum = m.weight_sum;
+    d.source_extent = d.target_extent = d.cross_singular_values = Eigen::Vector3d::Constant(kNaN);
+    d.cross_det_sign = method == Method::kAffine ? 0 : 1;
+    d.uniqueness_gap = d.source_condition = kNaN;
+  } else if (auto fail = check_data(method, m, options, prep)) {
+    return *std::move(fail);
+  } else {
+    invariants.reset();  // certified() may have stopped before computing them
+  }
+  const Diagnostics& d = prep.diagnostics;
   const Eigen::Matrix3d& cross = m.cross_covariance;
 
   Estimate e;
@@ -429,11 +668,11 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
       // [L] §2.1: H = U A V^t, R = V U^t, with V' = [v1 v2 -v3] when det R = -1 (Umeyama's
       // general form). The SVD of M = H^t is H's with U and V swapped, so R = U_M diag V_M^t.
     case Method::kExactSO3Svd:  // [M] eq. 30: the same formula
-      r = nearest_orthogonal_svd(prep.svd, true);
+      r = nearest_orthogonal_svd(prep.svd_of(cross), true);
       break;
     case Method::kArunSvdO3:   // [L] §2.1 without the correction
     case Method::kExactO3Svd:  // [M] eq. 22: R = U V^t
-      r = nearest_orthogonal_svd(prep.svd, false);
+      r = nearest_orthogonal_svd(prep.svd_of(cross), false);
       break;
     case Method::kHornMatrix:
       // [L] §2.2: R = H^t (sum u_i u_i^t / sqrt(lambda_i)), (lambda, u) = eig(H H^t) = eig(M^t M).
@@ -445,15 +684,21 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
       // it.
       r = horn_polar(cross, false, d.cross_det_sign <= 0);
       break;
-    case Method::kHornQuaternion:
-      r = horn_quaternion(cross, e.diagnostics.eigen_gap).toRotationMatrix();
-      e.diagnostics.eigen_gap /= 2.0 * prep.svd.singularValues()(0);
+    case Method::kHornQuaternion: {
+      const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
+      double gap = 0.0;
+      if (!invariants) invariants = cross_invariants(cross);
+      r = horn_quaternion(cross, *invariants, upper, options.diagnostics ? &gap : nullptr)
+              .toRotationMatrix();
+      if (options.diagnostics) e.diagnostics.eigen_gap = gap / (2.0 * prep.svd.singularValues()(0));
       break;
+    }
     case Method::kWalkerDualQuaternion: {
       Eigen::Vector3d t_shifted;
-      r = walker_rotation(m, normals, t_shifted, e.diagnostics.eigen_gap).toRotationMatrix();
+      double gap = 0.0;
+      r = walker_rotation(m, normals, t_shifted, gap).toRotationMatrix();
       // The eigen-gap of C1 - C3^t C3 / W is twice that of Horn's P (see the header).
-      e.diagnostics.eigen_gap /= 4.0 * prep.svd.singularValues()(0);
+      if (options.diagnostics) e.diagnostics.eigen_gap = gap / (4.0 * prep.svd.singularValues()(0));
       // Back from the shifted frames: q - q_ref = R (p - p_ref) + T~.
       dq_translation = m.target_reference - r * m.source_reference + t_shifted;
       break;
@@ -480,7 +725,7 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
         r = horn_polar(ra, false, false);  // [M] eq. 21 applied to R_a (§4.2, §6.2)
       } else {
         const Eigen::JacobiSVD<Eigen::Matrix3d> svd(ra, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        const Eigen::Vector3d sa = svd.singularValues();
+        const Eigen::Vector3d& sa = svd.singularValues();
         // The nearest rotation to R_a is unique iff sigma2 + sgn(det R_a) sigma3 > 0 (the same
         // gap as for M): an exact mirror image (all sigma equal, det < 0) has a whole family.
         if (method == Method::kAffineProjectedSO3 && ra.determinant() < 0.0 &&
@@ -555,5 +800,17 @@ Estimate solve_walker_dual_quaternion(const PointMoments& moments, const NormalP
   }
   return solve_impl(Method::kWalkerDualQuaternion, moments, &normals, options);
 }
+
+namespace detail {
+
+std::optional<Eigen::Vector4d> horn_quaternion_by_quartic(const Eigen::Matrix3d& m, double upper) {
+  Eigen::Vector4d q;
+  if (!horn_eigenvector_by_quartic(horn_p(m), cross_invariants(m), upper, q, nullptr)) {
+    return std::nullopt;
+  }
+  return q;
+}
+
+}  // namespace detail
 
 }  // namespace georient

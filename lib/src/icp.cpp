@@ -159,6 +159,9 @@ IcpResult IcpTarget::align(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
   result.num_correspondences = pairs;
   result.status = IcpStatus::kMaxIterations;
 
+  // Each iteration needs the status and the transform, not the diagnostics: status-only solves.
+  SolveOptions quick = options.solve;
+  quick.diagnostics = false;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     if (pairs < needed) {
       std::ostringstream why;
@@ -169,8 +172,8 @@ IcpResult IcpTarget::align(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
       result.reason = why.str();
       return result;
     }
-    const Estimate estimate = limit ? solve(options.method, source, matched, weights, options.solve)
-                                    : solve(options.method, source, matched, options.solve);
+    const Estimate estimate = limit ? solve(options.method, source, matched, weights, quick)
+                                    : solve(options.method, source, matched, quick);
     result.solve_status = estimate.status;
     if (!estimate.ok()) {
       std::ostringstream why;

@@ -105,6 +105,10 @@ RansacResult ransac(const Observations& obs, const RansacOptions& options) {
   Eigen::Matrix3Xd sample_source(3, m);
   Eigen::Matrix3Xd sample_target(3, m);
   std::vector<Eigen::Index> pool = candidates;
+  // Hypotheses and their local refits need status and transform only: status-only solves
+  // (identical statuses and transforms, without the eigen-decompositions of the diagnostics).
+  SolveOptions hypothesis = options.solve;
+  hypothesis.diagnostics = false;
   int iteration = 0;
   for (; iteration < std::min(required, options.max_iterations); ++iteration) {
     // m distinct points: a partial Fisher-Yates shuffle of the candidate pool.
@@ -114,14 +118,14 @@ RansacResult ransac(const Observations& obs, const RansacOptions& options) {
       sample_source.col(k) = obs.source.col(pool[k]);
       sample_target.col(k) = obs.target.col(pool[k]);
     }
-    const Estimate est = solve(options.method, sample_source, sample_target, options.solve);
+    const Estimate est = solve(options.method, sample_source, sample_target, hypothesis);
     if (!est.ok()) continue;  // degenerate sample (e.g. collinear): draw again
     Score sc = score(obs, candidates, est.affine, options.threshold_m);
     if (!better(sc, best)) continue;
     if (options.local_optimization) {
       // LO step: refit on all inliers while that improves the score (Chum et al. 2003).
       for (int lo = 0; lo < 10 && sc.count >= m; ++lo) {
-        const Estimate refit = fit_on(obs, sc.mask, options.method, options.solve);
+        const Estimate refit = fit_on(obs, sc.mask, options.method, hypothesis);
         if (!refit.ok()) break;
         Score next = score(obs, candidates, refit.affine, options.threshold_m);
         if (!better(next, sc)) break;

@@ -26,6 +26,12 @@
 // Accuracy: on noise-free, well-conditioned data every method recovers the rotation to ~1e-15
 // and the translation to ~1e-15 of the extent of the data, for coordinates of any magnitude
 // (the moments are formed on shifted data, see moments.hpp).
+//
+// Speed: a solve costs one pass over the points plus a constant. With full diagnostics (the
+// default) that constant is two 3x3 eigen-decompositions and an SVD of M besides the method's
+// own decomposition; inner loops (RANSAC hypotheses, ICP iterations) should set
+// SolveOptions::diagnostics = false, which gives the same status, reason and transform without
+// them (docs/PERFORMANCE.md has the measured times).
 #pragma once
 
 #include <Eigen/Core>
@@ -46,7 +52,10 @@ enum class Method {
   kArunSvdO3,             ///< [L] §2.1 without the correction: R = V U^T. O(3).
   kHornMatrix,            ///< [L] §2.2: Horn-Hilden-Negahdaripour polar decomposition via
                           ///< eig(H H^T), corrected planar formula of [L]. SO(3).
-  kHornQuaternion,        ///< [L] §2.3: Horn unit quaternion, top eigenvector of P. SO(3).
+  kHornQuaternion,        ///< [L] §2.3: Horn unit quaternion, top eigenvector of P (Newton's
+                          ///< method on its characteristic quartic, as Horn 1987 §4 suggests,
+                          ///< then the adjugate; a general eigen-solver where that would be
+                          ///< less accurate). SO(3).
   kWalkerDualQuaternion,  ///< [L] §2.4, eq. 3: Walker-Shao-Volz dual quaternion. SO(3).
   kAffine,                ///< [M] §6.1: eq. 23 and translation eq. 4. GL(3).
   kAffineProjectedO3,     ///< [M] §6.2: eq. 23 projected onto O(3) by eq. 21 (eigen form). O(3).
@@ -106,7 +115,9 @@ bool is_usable(Status status);
 /// Stable lower-case name, e.g. "reflection_corrected".
 const char* status_name(Status status);
 
-/// Numbers behind the status, for reports.
+/// Numbers behind the status, for reports. A status-only solve (SolveOptions::diagnostics ==
+/// false) that the cheap certificate answered leaves the floating-point numbers NaN and
+/// cross_det_sign +1 (0 for kAffine, which does not look at M).
 struct Diagnostics {
   Eigen::Index num_points = 0;  ///< points with positive weight
   double weight_sum = 0.0;
@@ -139,6 +150,13 @@ struct SolveOptions {
   /// exactly degenerate data with its rounding noise, and leaves nearly planar control (a flat
   /// site) to the solvers that can handle it and to the diagnostics.
   double degeneracy_tolerance = 1e-7;
+  /// true: fill every number of Diagnostics (two 3x3 eigen-decompositions and an SVD of M per
+  /// solve). false, for inner loops (RANSAC, ICP): a status-only solve. The checks are not
+  /// skipped: bounds from the characteristic polynomials certify the clear cases, and every
+  /// other case takes the full path, so status, reason and transform are those of the full
+  /// solve (the transform to rounding). Only num_points, weight_sum and cross_det_sign are
+  /// filled then; the other numbers are NaN unless the case took the full path.
+  bool diagnostics = true;
 };
 
 /// Optional pairs of unit normals for the dual-quaternion criterion of [L] eq. 3:
@@ -180,5 +198,17 @@ Estimate solve(Method method, const PointMoments& moments, const SolveOptions& o
 /// normal pairs (alpha_i). With no normals this equals solve(kWalkerDualQuaternion, moments).
 Estimate solve_walker_dual_quaternion(const PointMoments& moments, const NormalPairs& normals,
                                       const SolveOptions& options = {});
+
+namespace detail {
+
+/// The fast path of kHornQuaternion, for tests: the unit eigenvector (scalar part first) of the
+/// largest eigenvalue of Horn's 4x4 matrix built from M, by Newton's method on its characteristic
+/// quartic from `upper` (>= that eigenvalue, e.g. sqrt(tr Sp tr Sq)) and the adjugate of P -
+/// lambda I. std::nullopt where solve() hands over to the general eigen-solver: the eigenvalue is
+/// not simple, the iteration did not settle, or the vector would be less accurate than a
+/// backward-stable solver's.
+std::optional<Eigen::Vector4d> horn_quaternion_by_quartic(const Eigen::Matrix3d& m, double upper);
+
+}  // namespace detail
 
 }  // namespace georient

@@ -17,7 +17,15 @@
 // weight), so the products are of numbers of the size of the block, not of the coordinates; the
 // centred sums are then recovered from the shifted sums. With the reference inside the data the
 // offset of the centroid is at most the extent of the block, so the recovery loses at most a factor
-// (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates.
+// (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates. The sums are blocked:
+// 256 points into fresh accumulators, 256 such blocks into a running sum, only those into the
+// totals, so no running sum adds more than 256 terms and the rounding of a 1e6-point pass stays at
+// a few hundred ulp (measured: 1e-15 rad on the rotation at N = 1e6, docs/PERFORMANCE.md).
+//
+// Speed: with unit weights on an x86-64 CPU with AVX2 and FMA (checked at run time; the build
+// itself stays portable) the pass runs one point per step in 4-wide registers and keeps pace with
+// the memory stream (about 1.05x a plain read of the arrays at N = 1e6); elsewhere a portable
+// two-lane loop is used. Both give the same sums to rounding (detail::MomentsKernel).
 #pragma once
 
 #include <Eigen/Core>
@@ -62,5 +70,25 @@ PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
                              const Eigen::Ref<const Eigen::Matrix3Xd>& target,
                              const Eigen::Ref<const Eigen::VectorXd>& weights);
+
+namespace detail {
+
+/// The loops of the unit-weight pass, for tests and benchmarks; compute_moments() picks kAuto.
+/// They differ only in the order of the roundings (both add every sum in blocks of 256 points).
+enum class MomentsKernel {
+  kAuto,      ///< kAvx2Fma where the CPU has AVX2 and FMA (checked at run time), else kPortable
+  kPortable,  ///< two points per step in SSE2-width lanes; any CPU
+  kAvx2Fma,   ///< one point per step in a 4-wide AVX2 register with fused multiply-adds (x86-64)
+};
+/// True if this build and this CPU can run `kernel`.
+bool moments_kernel_available(MomentsKernel kernel);
+/// "portable" or "avx2_fma": what `kernel` runs here (kAuto resolved).
+const char* moments_kernel_name(MomentsKernel kernel);
+/// compute_moments() with unit weights through the given loop; Error if it is not available.
+PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
+                             const Eigen::Ref<const Eigen::Matrix3Xd>& target,
+                             MomentsKernel kernel);
+
+}  // namespace detail
 
 }  // namespace georient
