@@ -43,7 +43,8 @@ void write_job(const fs::path& dir, int job, int points, std::mt19937_64& rng) {
                              Eigen::AngleAxisd(0.1 * angle(rng), Eigen::Vector3d::UnitX()))
                                 .toRotationMatrix();
   // Blocks on a 100 x 100 grid of 200 m cells in UTM 32N, all inside the zone.
-  const Eigen::Vector3d t(451000.0 + 200.0 * (job % 100), 5206000.0 + 200.0 * (job / 100), 430.0);
+  const int column = job % 100, row = job / 100;  // integer division: the grid row
+  const Eigen::Vector3d t(451000.0 + 200.0 * column, 5206000.0 + 200.0 * row, 430.0);
   std::string m = "id,x,y,z\n", c = "id,e,n,h\n";
   char buf[128];
   for (int i = 0; i < points; ++i) {

@@ -36,24 +36,42 @@ else
   fi
 fi
 
+# bench/ is in the compilation database only with GEORIENT_BUILD_BENCHMARKS=ON.
 bench=OFF
 [ $all -eq 1 ] && bench=ON
+for f in "${files[@]}"; do
+  case "$f" in bench/* | */bench/*) bench=ON ;; esac
+done
 cmake -S "$root" -B "$build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON -DGEORIENT_BUILD_BENCHMARKS=$bench \
   >/dev/null
 status=0
 
 start=$(date +%s)
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
+db=$(mktemp -d)
+trap 'rm -rf "$log" "$db"' EXIT
+# In a built tree the tests' -include .../cmake_pch.hxx has g++'s cmake_pch.hxx.gch next to it,
+# which clang cannot read ("not a valid precompiled PCH file"). clang-tidy gets a copy of the
+# database whose -include points to copies of those headers without the .gch (same includes).
+build_abs=$(cd "$build" && pwd)
+while IFS= read -r h; do
+  mkdir -p "$db/pch$(dirname "$h")"
+  cp "$h" "$db/pch$h"
+done < <(find "$build_abs" -name 'cmake_pch.hxx' -path '*/CMakeFiles/*')
+sed "s|-include $build_abs/|-include $db/pch$build_abs/|g" "$build_abs/compile_commands.json" \
+  >"$db/compile_commands.json"
 # One clang-tidy per file, $jobs at a time; --quiet drops the "N warnings suppressed" noise.
 if ! printf '%s\n' "${files[@]}" |
-    xargs -P "$jobs" -I{} "$tidy" -p "$build" --quiet {} >"$log" 2>&1; then
+    xargs -P "$jobs" -I{} "$tidy" -p "$db" --quiet {} >"$log" 2>&1; then
   status=1
 fi
 # Keep the findings (file:line: warning/error ...) and their context; drop the per-file counters.
 grep -v -E '^[0-9]+ (warning|error)s? generated\.$|^Suppressed [0-9]+ warnings' "$log" || true
 n=$(grep -c -E '^[^ ].*:[0-9]+:[0-9]+: (warning|error):' "$log" || true)
-echo "lint.sh: clang-tidy: ${#files[@]} files, $n findings, $(($(date +%s) - start)) s"
+# A file that does not parse has no findings but is not clean either.
+failed=$(grep -c '^Error while processing' "$log" || true)
+echo "lint.sh: clang-tidy: ${#files[@]} files, $n findings, $failed files not analysed," \
+  "$(($(date +%s) - start)) s"
 
 if [ $run_cppcheck -eq 1 ]; then
   start=$(date +%s)

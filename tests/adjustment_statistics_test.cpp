@@ -254,8 +254,8 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
   }
   std::vector<Eigen::Matrix3d> target_chol, source_chol;
   for (Eigen::Index i = 0; i < n; ++i) {
-    target_chol.push_back(sc.obs.target_covariances[i].llt().matrixL());
-    if (errors_in_variables) source_chol.push_back(source_cov[i].llt().matrixL());
+    target_chol.emplace_back(sc.obs.target_covariances[i].llt().matrixL());
+    if (errors_in_variables) source_chol.emplace_back(source_cov[i].llt().matrixL());
   }
   const int trials = 1000;
   const int u = 7;

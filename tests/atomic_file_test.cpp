@@ -3,8 +3,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <stdlib.h>
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): POSIX kill, SIGKILL, SIGXFSZ
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -128,7 +127,7 @@ TEST_F(AtomicFileTest, WriteFileAtomicallyIsBinaryExact) {
   const std::string target = path("bytes.bin");
   std::string bytes;
   for (int i = 0; i < 256; ++i) bytes.push_back(static_cast<char>(i));
-  bytes += "\r\n\n\0end";
+  bytes += std::string("\r\n\n\0end", 7);  // with the NUL: a const char* would stop there
   write_file_atomically(target, bytes);
   EXPECT_EQ(slurp(target), bytes);
 }

@@ -202,8 +202,11 @@ TEST(GeodesyTest, UtmRoundTripAcrossTheZoneIsNanometric) {
   double max_err = 0.0;
   for (bool north : {true, false}) {
     const Frame f = Frame::utm(33, north);
-    for (double e = 100e3; e <= 900e3; e += 100e3) {
-      for (double n = north ? 0.0 : 1e6; n <= (north ? 9.3e6 : 1e7); n += 1.05e6) {
+    // Eastings 100-900 km, northings 0-8.4e6 m (north) or 1e6-9.4e6 m (south) in 1050 km steps.
+    for (int i = 1; i <= 9; ++i) {
+      for (int j = 0; j < 9; ++j) {
+        const double e = 100e3 * i;
+        const double n = (north ? 0.0 : 1e6) + 1.05e6 * j;
         const Eigen::Vector3d grid(e, n, 250.0);
         const Eigen::Vector3d back = from_ecef(f, to_ecef(f, grid));
         max_err = std::max(max_err, (back - grid).cwiseAbs().maxCoeff());
@@ -290,7 +293,7 @@ TEST(GeodesyTest, LocalTangentFrameRotatesResidualsIntoEnu) {
   const Eigen::Vector3d north_ecef = ltf.rotation().row(1).transpose() * 0.01;
   expect_near(ltf.rotate_to_enu(north_ecef), {0, 0.01, 0}, 1e-17);
   EXPECT_EQ(ltf.frame(), Frame::enu(-33.8688, 151.2093, 58.0));
-  EXPECT_ERROR_WITH(LocalTangentFrame(Frame::ecef()), "is not an enu frame");
+  EXPECT_ERROR_WITH(LocalTangentFrame{Frame::ecef()}, "is not an enu frame");
 }
 
 TEST(GeodesyTest, GeodeticCentroidOfASymmetricBlockIsItsCentre) {

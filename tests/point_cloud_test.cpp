@@ -6,7 +6,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -240,14 +239,15 @@ TEST_F(PointCloudTest, ConversionsBetweenEncodingsAreExact) {
   const std::string a = slurp(path("be.ply")), b = slurp(path("le2.ply"));
   const std::size_t da = a.find("end_header\n") + 11, db = b.find("end_header\n") + 11;
   ASSERT_EQ(a.size() - da, b.size() - db);
+  const std::size_t rec = 1 + 3 * 8 + 2;  // red, x y z as doubles, label
   for (int i = 0; i < nv; ++i) {
-    const std::size_t ra = da + i * 27, rb = db + i * 27;
+    const std::size_t ra = da + i * rec, rb = db + i * rec;
     EXPECT_EQ(a[ra], b[rb]);
     EXPECT_EQ(get_bytes<std::int16_t>(a, ra + 25, true),
               get_bytes<std::int16_t>(b, rb + 25, false));
     for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(get_bytes<double>(a, ra + 1 + 8 * k, true),
-                get_bytes<double>(b, rb + 1 + 8 * k, false));
+      EXPECT_EQ(get_bytes<double>(a, ra + 1 + sizeof(double) * k, true),
+                get_bytes<double>(b, rb + 1 + sizeof(double) * k, false));
     }
   }
   const std::string text = slurp(path("t.xyz"));

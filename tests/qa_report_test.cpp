@@ -129,10 +129,10 @@ class XmlParser {
         const std::size_t semi = s_.find(';', i_);
         if (semi == std::string::npos || semi - i_ > 10) fail("bare '&'");
         const std::string ent = s_.substr(i_ + 1, semi - i_ - 1);
-        static const std::map<std::string, std::string> kNamed = {
+        static const std::map<std::string, std::string> named = {
             {"amp", "&"}, {"lt", "<"}, {"gt", ">"}, {"quot", "\""}, {"apos", "'"}};
-        if (kNamed.count(ent)) {
-          out += kNamed.at(ent);
+        if (named.count(ent)) {
+          out += named.at(ent);
         } else if (ent.size() > 1 && ent[0] == '#') {
           const unsigned long cp = ent[1] == 'x' ? std::stoul(ent.substr(2), nullptr, 16)
                                                  : std::stoul(ent.substr(1), nullptr, 10);
@@ -313,7 +313,7 @@ MapReading read_map(const std::string& svg, const SolveReport& r,
 
 std::vector<Eigen::Vector2d> enu_positions(const SolveReport& r) {
   std::vector<Eigen::Vector2d> xy;
-  for (const PointResidual& p : r.points) xy.push_back(p.control.head<2>());
+  for (const PointResidual& p : r.points) xy.emplace_back(p.control.head<2>());
   return xy;
 }
 

@@ -177,7 +177,7 @@ TEST(Refine, IsotropicCovarianceEqualsScalarWeights) {
   Eigen::VectorXd w(obs.size());
   for (Eigen::Index i = 0; i < obs.size(); ++i) {
     const double var = 1e-4 * (1.0 + (i % 4));
-    obs.target_covariances.push_back(var * Eigen::Matrix3d::Identity());
+    obs.target_covariances.emplace_back(var * Eigen::Matrix3d::Identity());
     w[i] = 1.0 / var;
   }
   const Estimate est =

@@ -3,7 +3,7 @@
 
 #include <gmock/gmock.h>
 
-#include <stdlib.h>
+#include <stdlib.h>  // NOLINT(modernize-deprecated-headers): POSIX mkdtemp is declared here
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 

@@ -44,7 +44,7 @@ SolveRequest sample_request(const std::string& control, const Frame& frame) {
 
 TEST(Workflow, SampleRecoversTruthWithinNoise) {
   SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
-  q.check_ids.push_back("GCP07");  // the blunder out of the fit: the truth must come back
+  q.check_ids.emplace_back("GCP07");  // the blunder out of the fit: the truth must come back
   const SolveReport r = run_solve(q);
   ASSERT_TRUE(r.ok()) << r.estimate.reason;
   EXPECT_EQ(r.control_summary.count, 11);

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
         const double n = -300.0 + 300.0 * row + 40.0 * (draw.uniform() - 0.5);
         char id[16];
         std::snprintf(id, sizeof id, "GCP%02d", row * 4 + col + 1);
-        ids.push_back(id);
+        ids.emplace_back(id);
         ground.emplace_back(e, n, terrain(e, n) + 2.0 * draw.uniform());
       }
     }

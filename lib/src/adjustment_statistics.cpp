@@ -238,7 +238,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     st.parameter_names = {"omega_x", "omega_y", "omega_z"};
   }
   st.parameter_names.insert(st.parameter_names.end(), {"T0_x", "T0_y", "T0_z"});
-  if (transform.model == TransformModel::kSimilarity) st.parameter_names.push_back("log_scale");
+  if (transform.model == TransformModel::kSimilarity) st.parameter_names.emplace_back("log_scale");
 
   const Eigen::Index n_all = obs.size();
   st.points.resize(n_all);
@@ -268,7 +268,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     const Eigen::Vector3d image = linear * pc;
     if (affine) {
       a.setZero();
-      for (int j = 0; j < 3; ++j) a.block<1, 3>(j, 3 * j) = pc.transpose();
+      for (Eigen::Index j = 0; j < 3; ++j) a.block<1, 3>(j, 3 * j) = pc.transpose();
       a.block<3, 3>(0, 9).setIdentity();
     } else {
       a.block<3, 3>(0, 0) = -skew(image);  // d(model)/d(omega): omega x (sR p')
@@ -325,7 +325,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
   // Survey-unit standard deviations and the covariance of the origin translation t = T0 - A p0.
   Eigen::MatrixXd jt = Eigen::MatrixXd::Zero(3, u);
   if (affine) {
-    for (int j = 0; j < 3; ++j) jt.block<1, 3>(j, 3 * j) = -p0.transpose();
+    for (Eigen::Index j = 0; j < 3; ++j) jt.block<1, 3>(j, 3 * j) = -p0.transpose();
     jt.block<3, 3>(0, 9).setIdentity();
     st.rotation_sd_arcsec.setConstant(kNaN);
     st.scale_sd_ppm = kNaN;

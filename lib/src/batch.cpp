@@ -310,7 +310,7 @@ Manifest parse_manifest(std::istream& in, const std::string& display_name,
                       "\"): duplicate column");
         }
         column_index[it->second] = k;
-        header.push_back(it->second);
+        header.emplace_back(it->second);
         header_names.push_back(name);
       }
       for (const char* required : {"id", "model", "control"}) {

@@ -194,7 +194,7 @@ std::string normalise_dms(std::string s) {
     return s;
   }
   s[m] = '\'';
-  const size_t sec = s.find_first_of("s", m + 1);
+  const size_t sec = s.find('s', m + 1);
   if (sec != std::string::npos && sec > m + 1 &&
       std::isdigit(static_cast<unsigned char>(s[sec - 1])) &&
       (sec + 1 == s.size() || std::strchr("NSEWnsew", s[sec + 1]) != nullptr)) {
@@ -404,7 +404,7 @@ Layout header_layout(const std::vector<Field>& fields, const Frame& frame) {
   const FrameNames names = frame_names(frame);
   Layout l;
   l.id = -1;
-  for (int k = 0; k < 3; ++k) l.coord[k] = -1;
+  for (int& c : l.coord) c = -1;
   l.num_fields = fields.size();
   std::map<std::string, int> seen;  // canonical role key -> field index
   for (size_t i = 0; i < fields.size(); ++i) {

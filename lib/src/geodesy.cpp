@@ -412,23 +412,23 @@ Eigen::Vector3d to_ecef(const Frame& frame, const Eigen::Vector3d& c) {
   throw Error("to_ecef: unsupported frame");
 }
 
-Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& x) {
+Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& ecef) {
   check_geographic(frame);
-  check_finite(x, "ECEF coordinates");
+  check_finite(ecef, "ECEF coordinates");
   Eigen::Vector3d g;
   switch (frame.kind) {
     case FrameKind::kEcef:
-      return x;
+      return ecef;
     case FrameKind::kGeodetic:
-      geocentric(frame.ellipsoid).Reverse(x.x(), x.y(), x.z(), g.x(), g.y(), g.z());
+      geocentric(frame.ellipsoid).Reverse(ecef.x(), ecef.y(), ecef.z(), g.x(), g.y(), g.z());
       return g;
     case FrameKind::kUtmUps: {
-      geocentric(frame.ellipsoid).Reverse(x.x(), x.y(), x.z(), g.x(), g.y(), g.z());
+      geocentric(frame.ellipsoid).Reverse(ecef.x(), ecef.y(), ecef.z(), g.x(), g.y(), g.z());
       const Grid grid = grid_forward(frame, g.x(), g.y());
       return Eigen::Vector3d(grid.x, grid.y, g.z());
     }
     case FrameKind::kEnu:
-      return LocalTangentFrame(frame).enu_from_ecef(x);
+      return LocalTangentFrame(frame).enu_from_ecef(ecef);
     case FrameKind::kLocal:
       break;
   }

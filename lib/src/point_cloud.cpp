@@ -744,8 +744,8 @@ class Writer {
     const std::size_t np = props.size();
     if (in_ == PointCloudFormat::kPlyAscii && out_format_ == PointCloudFormat::kPlyAscii) {
       // The x, y, z fields in the order they appear on the line.
-      int which[3];
-      int coord[3];
+      int which[3] = {};
+      int coord[3] = {};
       int n = 0;
       for (std::size_t p = 0; p < np; ++p) {
         if (is_xyz_[p] >= 0) {

@@ -84,6 +84,17 @@ double floor_125(double x) {
   return (f >= 5.0 - 1e-9 ? 5.0 : f >= 2.0 - 1e-9 ? 2.0 : 1.0) * p;
 }
 
+/// The multiples k * step (k integer) from the first one >= lo up to hi, for grid lines.
+/// Counted with an integer and formed as k * step: repeated addition would drift.
+std::vector<double> multiples_in(double lo, double hi, double step) {
+  std::vector<double> out;
+  for (auto k = static_cast<long long>(std::ceil(lo / step)); static_cast<double>(k) * step <= hi;
+       ++k) {
+    out.push_back(static_cast<double>(k) * step);
+  }
+  return out;
+}
+
 /// A length with a unit that reads well: "500 m", "2 km", "5 cm", "2 mm".
 std::string length_label(double metres) {
   if (metres >= 1000.0) return fmt::format("{:g} km", metres / 1000.0);
@@ -127,9 +138,7 @@ AxisNames axis_names(const Frame& fit) {
       return {"x", "y", "+y", "+y axis (local frame)", {"dx", "dy", "dz"}};
     case FrameKind::kUtmUps:
       return {"grid E", "grid N", "GN", "grid north", {"dE", "dN", "dH"}};
-    case FrameKind::kEcef:
-      return {"E", "N", "N", "true north", {"dE", "dN", "dU"}};
-    default:
+    default:  // kEnu, and kEcef (mapped in ENU at the control centroid, see map_points)
       return {"E", "N", "N", "true north", {"dE", "dN", "dU"}};
   }
 }
@@ -314,7 +323,7 @@ std::string map_svg_element(const SolveReport& r) {
     const double step = floor_125(std::max(e_hi - e_lo, n_hi - n_lo) / 4.0);
     s += "<g class=\"grid\" stroke=\"#d6d9d0\" stroke-width=\"0.8\">\n";
     std::string labels;
-    for (double e = std::ceil(e_lo / step) * step; e <= e_hi; e += step) {
+    for (const double e : multiples_in(e_lo, e_hi, step)) {
       const double x = m.x(e);
       if (x < m.frame_x + 2 || x > m.frame_x + m.frame_w - 2) continue;
       s += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\"/>\n", px(x),
@@ -324,7 +333,7 @@ std::string map_svg_element(const SolveReport& r) {
           "</text>\n",
           px(x), px(m.frame_y + m.frame_h + 14), std::round(e / step) * step);
     }
-    for (double n = std::ceil(n_lo / step) * step; n <= n_hi; n += step) {
+    for (const double n : multiples_in(n_lo, n_hi, step)) {
       const double y = m.y(n);
       if (y < m.frame_y + 2 || y > m.frame_y + m.frame_h - 2) continue;
       s += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\"/>\n", px(m.frame_x),
@@ -547,7 +556,8 @@ std::string vertical_chart_svg(const SolveReport& r) {
   for (const PointResidual& p : r.points) vmax = std::max(vmax, std::abs(p.residual_enu(2)));
   const double vmax_mm = vmax > 0.0 ? vmax * 1000.0 : 1.0;
   const double tick = floor_125(vmax_mm / 2.0);
-  const double lim = std::ceil(vmax_mm / tick) * tick;  // axis from -lim to +lim mm
+  const int half_ticks = static_cast<int>(std::ceil(vmax_mm / tick));
+  const double lim = half_ticks * tick;  // axis from -lim to +lim mm
   const double k = plot_h / 2.0 / lim, y0 = top + plot_h / 2.0;
   std::string s;
   s += fmt::format(
@@ -559,7 +569,8 @@ std::string vertical_chart_svg(const SolveReport& r) {
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#f7f8f5\" stroke=\"#3a3a3a\" "
       "stroke-width=\"1\"/>\n",
       px(left), px(top), px(plot_w), px(plot_h));
-  for (double t = -lim; t <= lim + 1e-9 * lim; t += tick) {
+  for (int i = -half_ticks; i <= half_ticks; ++i) {
+    const double t = i * tick;
     const double y = y0 - k * t;
     s += fmt::format(
         "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#d6d9d0\" "

@@ -244,7 +244,7 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
   double quaternion[4] = {0.0, 0.0, 0.0, 1.0};  // Eigen order x, y, z, w
   double log_scale = 0.0;
   double linear[9];
-  double shift[3];
+  double shift[3] = {};
   Eigen::Matrix3d flip = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d d0 = (start_linear * p0 + start_translation) - q0;
   Eigen::Map<Eigen::Vector3d>{shift} = d0;

@@ -58,6 +58,9 @@ Eigen::Matrix3Xd AffineTransform::apply(const Eigen::Matrix3Xd& source) const {
 
 AffineTransform AffineTransform::inverse() const {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(linear);
+  // A copy on purpose (24 bytes): read through a reference, the singular values make g++ 12 -O3
+  // report -Wmaybe-uninitialized inside JacobiSVD (a false positive: all three are computed).
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization)
   const Eigen::Vector3d sv = svd.singularValues();
   if (!(sv(2) > 1e-300) || sv(0) / sv(2) > 1e15) {
     throw Error("AffineTransform::inverse: the linear part is singular (condition number " +

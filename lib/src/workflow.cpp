@@ -149,7 +149,7 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
         c = j * c * j.transpose();
         if (fit_enu) c = fit_enu->rotation() * c * fit_enu->rotation().transpose();
       }
-      obs.target_covariances.push_back(0.5 * (c + c.transpose()));
+      obs.target_covariances.emplace_back(0.5 * (c + c.transpose()));
     }
     obs.weights = (weights.array() > 0.0).cast<double>().matrix();  // C_i = Sigma_i / w_i
   } else {

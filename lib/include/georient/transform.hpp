@@ -55,7 +55,9 @@ struct SimilarityTransform {
   SimilarityTransform() = default;
   SimilarityTransform(double s, const Eigen::Matrix3d& r, const Eigen::Vector3d& t)
       : scale(s), rotation(r), translation(t) {}
-  /* implicit */ SimilarityTransform(const RigidTransform& rigid)  // NOLINT
+  // Implicit on purpose: every rigid transform is a similarity (s = 1).
+  // NOLINTNEXTLINE(google-explicit-constructor)
+  /* implicit */ SimilarityTransform(const RigidTransform& rigid)
       : rotation(rigid.rotation), translation(rigid.translation) {}
 
   Eigen::Vector3d operator*(const Eigen::Vector3d& source) const {
@@ -80,7 +82,9 @@ struct AffineTransform {
 
   AffineTransform() = default;
   AffineTransform(const Eigen::Matrix3d& a, const Eigen::Vector3d& t) : linear(a), translation(t) {}
-  /* implicit */ AffineTransform(const SimilarityTransform& s)  // NOLINT
+  // Implicit on purpose: every similarity is an affine map (A = s R).
+  // NOLINTNEXTLINE(google-explicit-constructor)
+  /* implicit */ AffineTransform(const SimilarityTransform& s)
       : linear(s.linear()), translation(s.translation) {}
 
   Eigen::Vector3d operator*(const Eigen::Vector3d& source) const {
