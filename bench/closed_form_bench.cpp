@@ -65,7 +65,7 @@ void report_error(benchmark::State& state, const Problem& p, const Eigen::Matrix
 
 void bm_stream(benchmark::State& state, Eigen::Index n) {
   const Problem& p = problem(n);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     double sum = p.source.sum() + p.target.sum();
     benchmark::DoNotOptimize(sum);
   }
@@ -75,7 +75,7 @@ void bm_stream(benchmark::State& state, Eigen::Index n) {
 
 void bm_moments(benchmark::State& state, Eigen::Index n) {
   const Problem& p = problem(n);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     PointMoments m = compute_moments(p.source, p.target);
     benchmark::DoNotOptimize(m);
   }
@@ -86,7 +86,7 @@ void bm_moments(benchmark::State& state, Eigen::Index n) {
 void bm_umeyama(benchmark::State& state, Eigen::Index n) {
   const Problem& p = problem(n);
   Eigen::Matrix4d m;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     m = Eigen::umeyama(p.source, p.target, false);
     benchmark::DoNotOptimize(m);
   }
@@ -99,7 +99,7 @@ void bm_solve(benchmark::State& state, Method method, Eigen::Index n, bool diagn
   SolveOptions options;
   options.diagnostics = diagnostics;
   Estimate e;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     e = solve(method, p.source, p.target, options);
     benchmark::DoNotOptimize(e);
   }
@@ -178,21 +178,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
 int main(int argc, char** argv) {
   for (Eigen::Index n : RatioReporter::sizes()) {
     const std::string suffix = "/" + std::to_string(n);
-    benchmark::RegisterBenchmark(("stream" + suffix).c_str(), bm_stream, n)
-        ->Unit(benchmark::kNanosecond);
-    benchmark::RegisterBenchmark(("moments" + suffix).c_str(), bm_moments, n)
-        ->Unit(benchmark::kNanosecond);
-    benchmark::RegisterBenchmark(("umeyama" + suffix).c_str(), bm_umeyama, n)
-        ->Unit(benchmark::kNanosecond);
+    benchmark::RegisterBenchmark(("stream" + suffix).c_str(), bm_stream, n);
+    benchmark::RegisterBenchmark(("moments" + suffix).c_str(), bm_moments, n);
+    benchmark::RegisterBenchmark(("umeyama" + suffix).c_str(), bm_umeyama, n);
     for (Method m : all_methods()) {
       benchmark::RegisterBenchmark((std::string("solve/") + method_name(m) + suffix).c_str(),
-                                   bm_solve, m, n, true)
-          ->Unit(benchmark::kNanosecond);
+                                   bm_solve, m, n, true);
     }
     for (Method m : all_methods()) {
       benchmark::RegisterBenchmark((std::string("status_only/") + method_name(m) + suffix).c_str(),
-                                   bm_solve, m, n, false)
-          ->Unit(benchmark::kNanosecond);
+                                   bm_solve, m, n, false);
     }
   }
   benchmark::Initialize(&argc, argv);

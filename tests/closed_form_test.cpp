@@ -19,11 +19,6 @@ using testing::random_points;
 using testing::random_rotation;
 
 bool is_affine(Method m) { return method_group(m) == Group::kGL3; }
-bool is_affine_projection(Method m) {
-  return m == Method::kAffineProjectedO3 || m == Method::kAffineProjectedO3Svd ||
-         m == Method::kAffineProjectedSO3;
-}
-bool uses_affine_solution(Method m) { return is_affine(m) || is_affine_projection(m); }
 // Methods that determine a rotation from planar data (rank M = 2).
 bool handles_planar(Method m) {
   return m == Method::kArunSvd || m == Method::kHornMatrix || m == Method::kHornQuaternion ||
@@ -342,7 +337,9 @@ TEST_P(ClosedFormTest, StatusOnlySolveChangesNothingButTheDiagnostics) {
         EXPECT_EQ(b.status, Status::kOk) << where;
         // det M > 0 is part of the certificate; the affine method does not look at M.
         EXPECT_EQ(b.diagnostics.cross_det_sign, method() == Method::kAffine ? 0 : 1) << where;
-        if (method() != Method::kAffine) EXPECT_EQ(a.diagnostics.cross_det_sign, 1) << where;
+        if (method() != Method::kAffine) {
+          EXPECT_EQ(a.diagnostics.cross_det_sign, 1) << where;
+        }
       } else {  // the full path: every number as in the full solve
         EXPECT_EQ(a.diagnostics.source_extent, b.diagnostics.source_extent) << where;
         EXPECT_EQ(a.diagnostics.cross_singular_values, b.diagnostics.cross_singular_values)
@@ -355,7 +352,9 @@ TEST_P(ClosedFormTest, StatusOnlySolveChangesNothingButTheDiagnostics) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllMethods, ClosedFormTest, ::testing::ValuesIn(all_methods()),
-                         [](const auto& info) { return std::string(method_name(info.param)); });
+                         [](const auto& param_info) {
+                           return std::string(method_name(param_info.param));
+                         });
 
 // ---- method-specific properties ------------------------------------------------------------
 
