@@ -503,6 +503,33 @@ TEST(ClosedForm, ThinLinesAreAnsweredAccuratelyOrRefused) {
   }
 }
 
+TEST(ClosedForm, ThinPlanesAreAnsweredAccuratelyOrRefused) {
+  // The [L] §3.2 plane degeneracy: noise-free points in a slab of aspect ratio 1e1 ... 1e7.
+  // Every method refuses or recovers the rotation to about 1e-9 (the bound the refusals are set
+  // at; the eig(M^t M) methods resolve M r3 only to eps sigma1 / sigma3, see check_data()).
+  std::mt19937_64 rng(29);
+  for (double aspect : {1e1, 1e2, 1e3, 3e3, 1e4, 3e4, 1e5, 1e7}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      Eigen::Matrix3Xd p = random_points(rng, 200, 1.0);
+      p.row(2) /= aspect;
+      p = random_rotation(rng) * p;
+      const Truth truth = random_truth(rng);
+      const PointMoments m = compute_moments(p, truth.apply(p));
+      for (Method method : all_methods()) {
+        for (bool diagnostics : {true, false}) {
+          SolveOptions options;
+          options.diagnostics = diagnostics;
+          const Estimate e = solve(method, m, options);
+          if (!e.ok()) continue;
+          EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 2e-9)
+              << method_name(method) << " aspect " << aspect << " trial " << trial << ": "
+              << status_name(e.status) << ", " << e.reason;
+        }
+      }
+    }
+  }
+}
+
 TEST(ClosedForm, HornMatrixPlanarNormalTurnedNinetyDegrees) {
   // The printed correction of [L] §2.2 divides by sqrt|tr X| = |n . u3|, zero when the rotation
   // turns the plane's normal by 90 degrees. Our form must still give the rotation.

@@ -266,6 +266,17 @@ std::optional<Estimate> check_data(Method method, const PointMoments& m, const S
                           sv(2) / sv(0)),
                    d);
   }
+  // Their third column, M r3 / |M r3|, is resolved only to about eps sigma1 / sigma3 (a nearly
+  // planar configuration): refuse where that exceeds 1e-9. (horn_matrix switches to the planar
+  // formula of [L] instead, see solve_impl.)
+  if ((method == Method::kExactO3 || method == Method::kExactSO3) && kEps * sv(0) > 1e-9 * sv(2)) {
+    return failure(method, Status::kPlanar,
+                   format("nearly planar for this method (sigma3/sigma1 of M = %.3g): [M] eq. "
+                          "17/27 would resolve the rotation only to %.1g; exact_so3_svd or "
+                          "arun_svd solve this case",
+                          sv(2) / sv(0), kEps * sv(0) / sv(2)),
+                   d);
+  }
   const bool o3_result = method_group(method) == Group::kO3;
   if (o3_result && m_rank2) {
     return failure(method, Status::kPlanar,
@@ -340,10 +351,13 @@ bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
   if (!((det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > opt.degeneracy_tolerance)) {
     return false;
   }
-  // The eig(M^t M) methods also need eps (s1 / s2)^2 <= 1e-9 (check_data()).
+  // The eig(M^t M) methods also need eps (s1 / s2)^2 <= 1e-9 and eps s1 / s3 <= 1e-9
+  // (check_data(), solve_impl()).
   const bool via_eig =
       method == Method::kHornMatrix || method == Method::kExactO3 || method == Method::kExactSO3;
-  return !via_eig || (gm - kSlack * tm * tm) / (3.0 * tm * tm) > 1.01 * kEps / 1e-9;
+  return !via_eig ||
+         ((gm - kSlack * tm * tm) / (3.0 * tm * tm) > 1.01 * kEps / 1e-9 &&
+          (det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > 1.01 * kEps / 1e-9);
 }
 
 // The eigenvector of a simple eigenvalue lambda of a symmetric 4x4 K: a column of the adjugate
@@ -682,7 +696,12 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
       // u2, so X / sqrt|tr X| = ∓ n u3^t exactly; we use n u3^t directly, because the printed
       // quotient is 0/0 when n ⟂ u3 (the plane's normal turned by 90 degrees) and inaccurate near
       // it.
-      r = horn_polar(cross, false, d.cross_det_sign <= 0);
+      // Also when M r3 would be resolved only to eps sigma1 / sigma3 > 1e-9 (nearly planar; the
+      // status-only certificate excludes that case, so it never needs the SVD here).
+      r = horn_polar(
+          cross, false,
+          d.cross_det_sign <= 0 || (prep.has_svd && kEps * prep.svd.singularValues()(0) >
+                                                        1e-9 * prep.svd.singularValues()(2)));
       break;
     case Method::kHornQuaternion: {
       const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());

@@ -98,8 +98,9 @@ enum class Status {
   kReflectionCorrected,  ///< det M < 0: an SO(3) method returned the best proper rotation
   kReflection,           ///< an O(3) method returned a reflection (det R = -1), the O(3) optimum
   kPlanar,               ///< the method needs a non-planar source (affine, also when so thin
-                         ///< that eps * cond(Sp) > 1e-9; [M] eq. 17/27 need rank M = 3; the O(3)
-                         ///< optimum is not unique for planar data)
+                         ///< that eps * cond(Sp) > 1e-9; [M] eq. 17/27 need rank M = 3, and
+                         ///< eps sigma1 / sigma3 <= 1e-9; the O(3) optimum is not unique for
+                         ///< planar data)
   kCollinear,            ///< source or target points are collinear: the rotation about the line
                          ///< is not determined (for the eig(M^t M) methods horn_matrix,
                          ///< exact_o3, exact_so3 also when eps (sigma1/sigma2)^2 > 1e-9)
