@@ -186,19 +186,16 @@ __attribute__((target("avx2,fma"))) void unweighted_avx2(const double* p, Eigen:
   const __m256d P = _mm256_set_pd(0.0, ps(2), ps(1), ps(0));
   const __m256d Q = _mm256_set_pd(0.0, qs(2), qs(1), qs(0));
   Avx2Sums acc;
-  // Points [i, stop) into acc, cleared first.
-  const auto run = [&](Eigen::Index i, Eigen::Index stop) {
-    acc.clear();
-    acc.run(p, ps_stride, q, qs_stride, i, stop, n, P, Q);
-  };
+  acc.clear();
   if (n - first <= kBlock) {  // one block (every small problem): its sums are the totals
-    run(first, n);
+    acc.run(p, ps_stride, q, qs_stride, first, n, n, P, Q);
     total = acc.sums();
     return;
   }
   BlockedSums blocked(total);
   for (Eigen::Index i = first; i < n; i += kBlock) {
-    run(i, std::min(n, i + kBlock));
+    acc.clear();
+    acc.run(p, ps_stride, q, qs_stride, i, std::min(n, i + kBlock), n, P, Q);
     blocked.add(acc.sums());
   }
   blocked.flush();
