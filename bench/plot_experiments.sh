@@ -29,7 +29,7 @@ if [ -f "$csv/accuracy.csv" ]; then
     {
       echo "set terminal pngcairo size 1400,1000 font ',10'"
       echo "set output '$fig/$name.png'"
-      echo "set multiplot layout 2,2 title 'Lorusso et al. 3.1 accuracy, 100 trials per point: $ylabel vs N'"
+      echo "set multiplot layout 2,2 title 'Lorusso et al. 3.1 accuracy, 100 trials per point: $ylabel vs N (mean over the trials answered with det R = +1; refusals and reflections left out)'"
       echo "set logscale xy; set format y '10^{%L}'; set grid; set key bottom left font ',9'"
       echo "set xlabel 'N'; set ylabel '$ylabel'"
       for sigma in 0 0.001 0.01 0.1; do
@@ -85,11 +85,13 @@ if [ -f "$csv/stability.csv" ]; then
   # Fig. 3 style: N = 1000, sigma = 0, every method; and where each method refuses.
   for what in error answered; do
     if [ $what = error ]; then col='$10'; ylabel='mean control RMS error'; name=stability_methods_n1000_sigma0
-    else col='$8 / $7'; ylabel='fraction of trials answered'; name=stability_answered_n1000_sigma0; fi
+      note=' (mean over answered trials; a curve ends where every trial is refused)'
+    else col='$8 / $7'; ylabel='fraction of trials answered'; name=stability_answered_n1000_sigma0
+      note=' (refused: collinear, planar, ambiguous, ...)'; fi
     {
       echo "set terminal pngcairo size 1400,1400 font ',10'"
       echo "set output '$fig/$name.png'"
-      echo "set multiplot layout 3,1 title 'Lorusso et al. 3.2, N = 1000, sigma = 0: $ylabel vs degeneracy ratio'"
+      echo "set multiplot layout 3,1 title 'Lorusso et al. 3.2, N = 1000, sigma = 0: $ylabel vs degeneracy ratio$note'"
       echo "set logscale x; set format x '10^{%L}'; set grid; set key outside right font ',9'"
       if [ $what = error ]; then echo "set logscale y; set format y '10^{%L}'"; else echo "set yrange [-0.05:1.05]"; fi
       echo "set xlabel 'degeneracy ratio'; set ylabel '$ylabel'"
