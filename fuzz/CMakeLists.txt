@@ -19,6 +19,18 @@ if(GEORIENT_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GEORIENT_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
+# libFuzzer needs coverage feedback from the code under test: instrument the fuzzed modules (and
+# core, which both use) with -fsanitize=fuzzer-no-link, and only them, so that a tree which also
+# builds the test suite (scripts/sanitize.sh with GEORIENT_SANITIZE_FUZZERS=1) does not pay the
+# ~40% extra compile time of the coverage hooks on every file; in the test programs the hooks are
+# the sanitizer runtime's no-op defaults. (scripts/fuzz.sh's own tree instruments everything via
+# GEORIENT_SANITIZE, which makes this redundant there.)
+if(GEORIENT_BUILD_FUZZERS)
+  foreach(_m georient_core georient_geodesy georient_io)
+    target_compile_options(${_m} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+endif()
+
 foreach(_h IN LISTS _georient_fuzz_harnesses)
   if(GEORIENT_BUILD_FUZZERS)
     add_executable(fuzz_${_h} ${_h}_fuzzer.cpp)

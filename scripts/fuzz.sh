@@ -11,6 +11,10 @@
 # for one input), out-of-memory (> 2 GB) or sanitizer report stops that harness and leaves the
 # reproducer in build-fuzz/artifacts/<name>/; the script then exits 1. Commit a reproducer, once
 # fixed, under fuzz/corpus/<name>/ so the replay test (ctest -L fuzz) keeps it as a regression seed.
+# A build directory that is already configured with GEORIENT_BUILD_FUZZERS=ON is used as it is
+# (not reconfigured): scripts/setup.sh test builds the harnesses inside its sanitized test tree
+# (scripts/sanitize.sh with GEORIENT_SANITIZE_FUZZERS=1) and runs them from there.
+# Harnesses run GEORIENT_JOBS at a time (default: all cores), each in its own process.
 # Needs clang++ and libFuzzer (Debian: clang, libclang-rt-14-dev).
 set -euo pipefail
 
@@ -23,9 +27,12 @@ harnesses=("$@")
 [ ${#harnesses[@]} -eq 0 ] && harnesses=(coordinate_file transform_file point_cloud)
 cxx=${CXX_FUZZ:-clang++}
 
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DGEORIENT_SANITIZE=fuzzer-no-link,address,undefined -DGEORIENT_BUILD_FUZZERS=ON \
-  -DGEORIENT_BUILD_TESTS=OFF -DGEORIENT_BUILD_APPS=OFF -DGEORIENT_BUILD_BENCHMARKS=OFF
+if ! grep -qx 'GEORIENT_BUILD_FUZZERS:BOOL=ON' "$build/CMakeCache.txt" 2>/dev/null; then
+  if [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja >/dev/null; then export CMAKE_GENERATOR=Ninja; fi
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
+    -DGEORIENT_SANITIZE=fuzzer-no-link,address,undefined -DGEORIENT_BUILD_FUZZERS=ON \
+    -DGEORIENT_BUILD_TESTS=OFF -DGEORIENT_BUILD_APPS=OFF -DGEORIENT_BUILD_BENCHMARKS=OFF >/dev/null
+fi
 targets=()
 for h in "${harnesses[@]}"; do targets+=("fuzz_$h"); done
 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
@@ -36,29 +43,43 @@ export TMPDIR=$build/tmp
 mkdir -p "$TMPDIR"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}
-status=0
-for h in "${harnesses[@]}"; do
-  corpus=$build/corpus/$h
-  artifacts=$build/artifacts/$h/
+# One harness: run it, then report. Output of each harness goes to its own log.
+run_one() {
+  local h=$1 corpus=$build/corpus/$1 artifacts=$build/artifacts/$1/ rc=0 before found
   mkdir -p "$corpus" "$artifacts"
-  echo "fuzz.sh: $h for $seconds s"
   before=$(find "$artifacts" -type f | wc -l)
   # -fork=1 with -ignore_*: one worker process, restarted after a crash, so a run collects every
   # distinct crash instead of stopping at the first one.
-  rc=0
   "$build/fuzz/fuzz_$h" "$corpus" "$root/fuzz/corpus/$h" -max_total_time="$seconds" \
     -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
     -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$artifacts" >"$build/fuzz_$h.log" 2>&1 || rc=$?
   found=$(( $(find "$artifacts" -type f | wc -l) - before ))
-  grep -E '^#[0-9]+: cov: ' "$build/fuzz_$h.log" | tail -n 1 || true
-  if [ $rc -ne 0 ] || [ $found -gt 0 ]; then
-    echo "fuzz.sh: $h: $found new reproducer(s) in $artifacts (exit $rc); reports in $build/fuzz_$h.log" >&2
-    grep -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|invariant violated|SUMMARY' \
-      "$build/fuzz_$h.log" | sort | uniq -c | sort -rn | head -n 20 >&2
-    status=1
-  else
-    echo "fuzz.sh: $h: no crash in $seconds s"
-  fi
+  {
+    echo "fuzz.sh: $h: $(grep -E '^#[0-9]+: cov: ' "$build/fuzz_$h.log" | tail -n 1 || true)"
+    if [ $rc -ne 0 ] || [ $found -gt 0 ]; then
+      echo "fuzz.sh: $h: $found new reproducer(s) in $artifacts (exit $rc); reports in $build/fuzz_$h.log"
+      grep -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error|invariant violated|SUMMARY' \
+        "$build/fuzz_$h.log" | sort | uniq -c | sort -rn | head -n 20 || true
+    else
+      echo "fuzz.sh: $h: no crash in $seconds s"
+    fi
+  } >"$build/fuzz_$h.summary"
+  [ $rc -eq 0 ] && [ $found -eq 0 ]
+}
+
+status=0
+pids=()
+names=()
+for h in "${harnesses[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
+  echo "fuzz.sh: $h for $seconds s"
+  run_one "$h" &
+  pids+=($!)
+  names+=("$h")
+done
+for i in "${!pids[@]}"; do
+  if ! wait "${pids[$i]}"; then status=1; cat "$build/fuzz_${names[$i]}.summary" >&2
+  else cat "$build/fuzz_${names[$i]}.summary"; fi
 done
 exit $status

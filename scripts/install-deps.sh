@@ -1,15 +1,23 @@
 #!/usr/bin/env bash
 # Install the Debian packages georient needs to build and test, skipping those already present.
 # Idempotent: when everything is installed it prints nothing and touches no package list.
+#   scripts/install-deps.sh                the build and the normal tests
+#   scripts/install-deps.sh --sanitizers   also clang and its sanitizer/libFuzzer runtimes, for
+#                                          scripts/sanitize.sh and scripts/fuzz.sh (setup.sh test)
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libgeographiclib-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   proj-bin
 )
+case "${1:-}" in
+  --sanitizers) packages+=(clang libclang-rt-14-dev) ;;
+  "") ;;
+  *) echo "usage: scripts/install-deps.sh [--sanitizers]" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do

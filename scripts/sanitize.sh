@@ -2,10 +2,17 @@
 # Builds georient with AddressSanitizer + UndefinedBehaviorSanitizer and runs the whole CTest
 # suite under them (docs/HARDENING.md):
 #   scripts/sanitize.sh [extra ctest arguments, e.g. -L unit or -R coordinate]
-# Build directory: build-asan/ (override with GEORIENT_ASAN_BUILD_DIR); RelWithDebInfo, benchmarks
-# off. Parallelism: all cores (override with GEORIENT_JOBS). Sanitizer list: address,undefined
-# (override with GEORIENT_SANITIZERS). Any sanitizer report aborts the test process, so the test
-# fails and ctest prints the report with its stack trace.
+# Build directory: build-asan/ (override with GEORIENT_ASAN_BUILD_DIR). Compiler: clang++
+# (override with CXX_SANITIZE, e.g. g++). Optimisation -O1 with line tables only (-g1): about half
+# the compile time of RelWithDebInfo's -O2 -g, and the reports still name file:line. Benchmarks
+# and tools off (no test needs them). Parallelism: all cores (override with GEORIENT_JOBS).
+# Sanitizer list: address,undefined (override with GEORIENT_SANITIZERS). Any sanitizer report
+# aborts the test process, so the test fails and ctest prints the report with its stack trace.
+#
+# GEORIENT_SANITIZE_FUZZERS=1 (what scripts/setup.sh test sets; clang only) also builds the
+# libFuzzer harnesses fuzz/fuzz_<name> in the same tree (the fuzzed modules get libFuzzer's
+# coverage hooks, fuzz/CMakeLists.txt), so scripts/fuzz.sh can run them there without a second
+# instrumented build of the library: GEORIENT_FUZZ_BUILD_DIR=build-asan scripts/fuzz.sh 30.
 #
 # Not run here: install_consumer. It installs the (instrumented) static libraries and links an
 # uninstrumented consumer and a pkg-config program against them, which cannot link without the
@@ -16,10 +23,17 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${GEORIENT_ASAN_BUILD_DIR:-$root/build-asan}
 jobs=${GEORIENT_JOBS:-$(nproc 2>/dev/null || echo 2)}
 sanitizers=${GEORIENT_SANITIZERS:-address,undefined}
+cxx=${CXX_SANITIZE:-clang++}
+fuzzers=OFF
+[ "${GEORIENT_SANITIZE_FUZZERS:-0}" = 1 ] && fuzzers=ON
+# Ninja when available (a new build tree only: an existing one keeps its generator).
+if [ -z "${CMAKE_GENERATOR:-}" ] && command -v ninja >/dev/null; then export CMAKE_GENERATOR=Ninja; fi
 
 start=$(date +%s)
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DGEORIENT_SANITIZE="$sanitizers" -DGEORIENT_BUILD_BENCHMARKS=OFF
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DGEORIENT_SANITIZE="$sanitizers" -DGEORIENT_BUILD_FUZZERS=$fuzzers \
+  -DGEORIENT_BUILD_BENCHMARKS=OFF -DGEORIENT_BUILD_TOOLS=OFF >/dev/null
 cmake --build "$build" -j "$jobs"
 built=$(date +%s)
 

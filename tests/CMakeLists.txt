@@ -1,10 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The headers every test parses (GoogleTest, GMock, Eigen, the standard library) are compiled once
+# into georient_test_pch and reused by all tests (GEORIENT_PCH, top CMakeLists.txt): the reusing
+# targets must get the same compile flags, so the PCH target links exactly what a test links.
+if(GEORIENT_PCH)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/georient_test_pch.cpp "// precompiled headers only\n")
+  add_library(georient_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/georient_test_pch.cpp)
+  target_link_libraries(georient_test_pch PRIVATE georient georient_warnings GTest::gmock
+    GTest::gtest_main)
+  target_precompile_headers(georient_test_pch PRIVATE <gmock/gmock.h> <gtest/gtest.h>
+    <Eigen/Dense> <algorithm> <cmath> <cstdio> <filesystem> <fstream> <random> <sstream>
+    <string> <vector>)
+endif()
+
 # One test program per library module: georient_add_test(NAME SOURCE...)
 function(georient_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE georient georient_warnings GTest::gmock GTest::gtest_main)
+  if(GEORIENT_PCH)
+    target_precompile_headers(${name} REUSE_FROM georient_test_pch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
