@@ -113,46 +113,47 @@ void unweighted_portable(const double* p, Eigen::Index ps_stride, const double* 
 }
 
 #if GEORIENT_MOMENTS_AVX2
-// Unit weights, AVX2 + FMA: one point per step as a 4-vector (x, y, z, -) of each set; each
-// product row is one fused multiply-add with a broadcast coordinate, 11 accumulators in all (no
-// register spills), so the loop keeps pace with the memory stream (docs/PERFORMANCE.md). The
-// fourth lane holds the next column's first coordinate and is never used; the last point, whose
-// fourth lane would lie past the array, is loaded with an explicit zero.
+// Unit weights, AVX2 + FMA: one point per step as a 4-vector (x, y, z, 1) of each set; each
+// product row is one fused multiply-add with a broadcast coordinate. The 1 in the fourth lane
+// makes the fourth lane of every row the plain sum of the broadcast coordinate (sum 1 * x_j), so
+// nine accumulators carry all 27 sums and everything stays in the 16 registers (a spilled
+// accumulator would chain every step through memory, twice as slow; docs/PERFORMANCE.md). The
+// loads read the next column's first coordinate into the fourth lane, which the blend replaces;
+// the last point, whose fourth lane would lie past the array, is loaded element by element.
 struct Avx2Sums {
-  __m256d sx, sy, c0, c1, c2, a0, a1, a2, b0, b1, b2;
+  __m256d c0, c1, c2, a0, a1, a2, b0, b1, b2;
 
   __attribute__((target("avx2,fma"))) void clear() {
-    sx = sy = c0 = c1 = c2 = a0 = a1 = a2 = b0 = b1 = b2 = _mm256_setzero_pd();
+    c0 = c1 = c2 = a0 = a1 = a2 = b0 = b1 = b2 = _mm256_setzero_pd();
   }
   // Points [i, stop) of n.
   __attribute__((target("avx2,fma"))) void run(const double* p, Eigen::Index ps_stride,
                                                const double* q, Eigen::Index qs_stride,
                                                Eigen::Index i, Eigen::Index stop, Eigen::Index n,
                                                __m256d P, __m256d Q) {
+    // On a local copy, so the accumulators live in registers, not behind `this`.
+    Avx2Sums local = *this;
     const Eigen::Index body = std::min(stop, n - 1);
-    for (; i < body; ++i) add(p + i * ps_stride, q + i * qs_stride, P, Q);
-    if (i < stop) add_last(p + i * ps_stride, q + i * qs_stride, P, Q);  // i == n - 1
+    for (; i < body; ++i) {
+      local.add(_mm256_loadu_pd(p + i * ps_stride), _mm256_loadu_pd(q + i * qs_stride), P, Q);
+    }
+    if (i < stop) {  // i == n - 1
+      const double* a = p + i * ps_stride;
+      const double* b = q + i * qs_stride;
+      local.add(_mm256_set_pd(0.0, a[2], a[1], a[0]), _mm256_set_pd(0.0, b[2], b[1], b[0]), P, Q);
+    }
+    *this = local;
   }
-  // The point at a, b (source, target), shifted by P, Q; lane 3 reads the next column.
-  __attribute__((target("avx2,fma"), always_inline)) inline void add(const double* a,
-                                                                     const double* b, __m256d P,
-                                                                     __m256d Q) {
-    add_shifted(_mm256_sub_pd(_mm256_loadu_pd(a), P), _mm256_sub_pd(_mm256_loadu_pd(b), Q));
-  }
-  // The last point of the arrays, where lane 3 would lie past the end.
-  __attribute__((target("avx2,fma"))) void add_last(const double* a, const double* b, __m256d P,
-                                                    __m256d Q) {
-    add_shifted(_mm256_sub_pd(_mm256_set_pd(0.0, a[2], a[1], a[0]), P),
-                _mm256_sub_pd(_mm256_set_pd(0.0, b[2], b[1], b[0]), Q));
-  }
-  // One point: x = p - p_ref, y = q - q_ref in lanes 0-2.
-  __attribute__((target("avx2,fma"), always_inline)) inline void add_shifted(__m256d x, __m256d y) {
-    sx = _mm256_add_pd(sx, x);
-    sy = _mm256_add_pd(sy, y);
-    c0 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(y, 0x00), c0);  // y0 (x0, x1, x2): row 0 of M~
+  // One point: p, q as loaded (lanes 0-2), shifted by P, Q; the fourth lanes set to 1.
+  __attribute__((target("avx2,fma"), always_inline)) inline void add(__m256d p, __m256d q,
+                                                                     __m256d P, __m256d Q) {
+    const __m256d one = _mm256_set1_pd(1.0);
+    const __m256d x = _mm256_blend_pd(_mm256_sub_pd(p, P), one, 0x8);
+    const __m256d y = _mm256_blend_pd(_mm256_sub_pd(q, Q), one, 0x8);
+    c0 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(y, 0x00), c0);  // y0 (x0, x1, x2, 1)
     c1 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(y, 0x55), c1);
     c2 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(y, 0xAA), c2);
-    a0 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(x, 0x00), a0);  // x0 (x0, x1, x2)
+    a0 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(x, 0x00), a0);  // x0 (x0, x1, x2, 1)
     a1 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(x, 0x55), a1);
     a2 = _mm256_fmadd_pd(x, _mm256_permute4x64_pd(x, 0xAA), a2);
     b0 = _mm256_fmadd_pd(y, _mm256_permute4x64_pd(y, 0x00), b0);
@@ -161,18 +162,18 @@ struct Avx2Sums {
   }
   __attribute__((target("avx2,fma"))) Sums sums() const {
     Sums block;
-    double lanes[11][4];
-    const __m256d acc[11] = {sx, sy, c0, c1, c2, a0, a1, a2, b0, b1, b2};
-    for (int k = 0; k < 11; ++k) _mm256_storeu_pd(lanes[k], acc[k]);
+    double lanes[9][4];
+    const __m256d acc[9] = {c0, c1, c2, a0, a1, a2, b0, b1, b2};
+    for (int k = 0; k < 9; ++k) _mm256_storeu_pd(lanes[k], acc[k]);
     for (int j = 0; j < 3; ++j) {
-      block.v[kSx + j] = lanes[0][j];
-      block.v[kSy + j] = lanes[1][j];
-      for (int k = 0; k < 3; ++k) block.v[kCross + 3 * j + k] = lanes[2 + j][k];
+      block.v[kSx + j] = lanes[3 + j][3];  // sum x_j: the fourth lane of row j of sum x x^T
+      block.v[kSy + j] = lanes[6 + j][3];
+      for (int k = 0; k < 3; ++k) block.v[kCross + 3 * j + k] = lanes[j][k];
     }
     const int upper[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
     for (int k = 0; k < 6; ++k) {
-      block.v[kSp + k] = lanes[5 + upper[k][0]][upper[k][1]];
-      block.v[kSq + k] = lanes[8 + upper[k][0]][upper[k][1]];
+      block.v[kSp + k] = lanes[3 + upper[k][0]][upper[k][1]];
+      block.v[kSq + k] = lanes[6 + upper[k][0]][upper[k][1]];
     }
     return block;
   }
