@@ -23,8 +23,9 @@
 // a few hundred ulp (measured: 1e-15 rad on the rotation at N = 1e6, docs/PERFORMANCE.md).
 //
 // Speed: with unit weights on an x86-64 CPU with AVX2 and FMA (checked at run time; the build
-// itself stays portable) the pass runs one point per step in 4-wide registers and keeps pace with
-// the memory stream (about 1.05x a plain read of the arrays at N = 1e6); elsewhere a portable
+// itself stays portable) the pass runs one point per step in 4-wide registers, about 7 cycles per
+// point (about 2x a plain read of the arrays at N = 1e6 on an idle machine, docs/PERFORMANCE.md;
+// it is bound by its shuffles and multiply-adds, not by memory); elsewhere a portable
 // two-lane loop is used. Both give the same sums to rounding (detail::MomentsKernel).
 #pragma once
 
