@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <initializer_list>
 #include <random>
+#include <vector>
 
 #include "georient/closed_form.hpp"
 #include "georient/error.hpp"
@@ -479,39 +481,15 @@ TEST(ClosedForm, DualQuaternionWithNormals) {
   EXPECT_LE(max_abs_diff(without.similarity.translation, horn.similarity.translation), 1e-11);
 }
 
-TEST(ClosedForm, ThinLinesAreAnsweredAccuratelyOrRefused) {
-  // Noise-free points in a thin cylinder around a line, aspect ratio 1e1 ... 1e6 (the [L] §3.2
-  // line degeneracy): every method either refuses (a status) or recovers the rotation to 1e-8.
-  // Never a silent wrong answer.
-  std::mt19937_64 rng(23);
-  for (double aspect : {1e1, 1e2, 3e2, 1e3, 3e3, 1e4, 1e5, 1e6}) {
+// Noise-free points, 200 in the unit cube with the axes in `thin_axes` divided by each aspect
+// ratio, randomly rotated: every method, with and without diagnostics, either refuses (a
+// status) or recovers the rotation to `tolerance`. Never a silent wrong answer.
+void expect_accurate_or_refused(std::mt19937_64& rng, const std::vector<int>& thin_axes,
+                                std::initializer_list<double> aspects, double tolerance) {
+  for (double aspect : aspects) {
     for (int trial = 0; trial < 5; ++trial) {
       Eigen::Matrix3Xd p = random_points(rng, 200, 1.0);
-      p.row(1) /= aspect;
-      p.row(2) /= aspect;
-      p = random_rotation(rng) * p;
-      const Truth truth = random_truth(rng);
-      const PointMoments m = compute_moments(p, truth.apply(p));
-      for (Method method : all_methods()) {
-        const Estimate e = solve(method, m);
-        if (!e.ok()) continue;
-        EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 1e-8)
-            << method_name(method) << " aspect " << aspect << " trial " << trial << ": "
-            << status_name(e.status) << ", " << e.reason;
-      }
-    }
-  }
-}
-
-TEST(ClosedForm, ThinPlanesAreAnsweredAccuratelyOrRefused) {
-  // The [L] §3.2 plane degeneracy: noise-free points in a slab of aspect ratio 1e1 ... 1e7.
-  // Every method refuses or recovers the rotation to about 1e-9 (the bound the refusals are set
-  // at; the eig(M^t M) methods resolve M r3 only to eps sigma1 / sigma3, see check_data()).
-  std::mt19937_64 rng(29);
-  for (double aspect : {1e1, 1e2, 1e3, 3e3, 1e4, 3e4, 1e5, 1e7}) {
-    for (int trial = 0; trial < 5; ++trial) {
-      Eigen::Matrix3Xd p = random_points(rng, 200, 1.0);
-      p.row(2) /= aspect;
+      for (int axis : thin_axes) p.row(axis) /= aspect;
       p = random_rotation(rng) * p;
       const Truth truth = random_truth(rng);
       const PointMoments m = compute_moments(p, truth.apply(p));
@@ -521,13 +499,27 @@ TEST(ClosedForm, ThinPlanesAreAnsweredAccuratelyOrRefused) {
           options.diagnostics = diagnostics;
           const Estimate e = solve(method, m, options);
           if (!e.ok()) continue;
-          EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 2e-9)
+          EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), tolerance)
               << method_name(method) << " aspect " << aspect << " trial " << trial << ": "
               << status_name(e.status) << ", " << e.reason;
         }
       }
     }
   }
+}
+
+TEST(ClosedForm, ThinLinesAreAnsweredAccuratelyOrRefused) {
+  // The [L] §3.2 line degeneracy: a thin cylinder of aspect ratio 1e1 ... 1e6.
+  std::mt19937_64 rng(23);
+  expect_accurate_or_refused(rng, {1, 2}, {1e1, 1e2, 3e2, 1e3, 3e3, 1e4, 1e5, 1e6}, 1e-8);
+}
+
+TEST(ClosedForm, ThinPlanesAreAnsweredAccuratelyOrRefused) {
+  // The [L] §3.2 plane degeneracy: a slab of aspect ratio 1e1 ... 1e7, to about 1e-9 (the bound
+  // the refusals are set at; the eig(M^t M) methods resolve M r3 only to eps sigma1 / sigma3,
+  // see check_data()).
+  std::mt19937_64 rng(29);
+  expect_accurate_or_refused(rng, {2}, {1e1, 1e2, 1e3, 3e3, 1e4, 3e4, 1e5, 1e7}, 2e-9);
 }
 
 TEST(ClosedForm, HornMatrixPlanarNormalTurnedNinetyDegrees) {
