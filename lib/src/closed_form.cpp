@@ -325,7 +325,7 @@ CrossInvariants cross_invariants(const Eigen::Matrix3d& c) {
 }
 
 bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
-               CrossInvariants& invariants) {
+               const CrossInvariants& invariants) {
   if (!m.finite || m.num_points < minimum_points(method)) return false;
   const double tol2 = opt.degeneracy_tolerance * opt.degeneracy_tolerance;
   const auto spread = [&](const Eigen::Matrix3d& scatter, const Eigen::Vector3d& reference,
@@ -345,7 +345,6 @@ bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
     return false;
   }
   if (method == Method::kAffine) return true;  // no orthogonal factor, no statement about M
-  invariants = cross_invariants(m.cross_covariance);
   const auto [tm, gm, det] = invariants;
   // det M > 0 with s3 / s1 > tol: not rank deficient, no reflection, uniqueness gap > tol.
   if (!((det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > opt.degeneracy_tolerance)) {
@@ -654,8 +653,9 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
     throw Error("solve: the affine method has no separate scale; use ScaleMode::kFixed");
   }
   Prepared prep;
-  std::optional<CrossInvariants> invariants;  // computed by certified(), or on first use
-  if (!options.diagnostics && certified(method, m, options, invariants.emplace())) {
+  // A few dozen flops, shared by the certificate and Horn's quartic.
+  const CrossInvariants invariants = cross_invariants(m.cross_covariance);
+  if (!options.diagnostics && certified(method, m, options, invariants)) {
     // Status-only: certified() proved what check_data() would find; its numbers stay NaN.
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     Diagnostics& d = prep.diagnostics;
@@ -666,8 +666,6 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
     d.uniqueness_gap = d.source_condition = kNaN;
   } else if (auto fail = check_data(method, m, options, prep)) {
     return *std::move(fail);
-  } else {
-    invariants.reset();  // certified() may have stopped before computing them
   }
   const Diagnostics& d = prep.diagnostics;
   const Eigen::Matrix3d& cross = m.cross_covariance;
@@ -706,8 +704,7 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
     case Method::kHornQuaternion: {
       const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
       double gap = 0.0;
-      if (!invariants) invariants = cross_invariants(cross);
-      r = horn_quaternion(cross, *invariants, upper, options.diagnostics ? &gap : nullptr)
+      r = horn_quaternion(cross, invariants, upper, options.diagnostics ? &gap : nullptr)
               .toRotationMatrix();
       if (options.diagnostics) e.diagnostics.eigen_gap = gap / (2.0 * prep.svd.singularValues()(0));
       break;
