@@ -8,7 +8,9 @@
 //   solve/METHOD/N  georient::solve(METHOD, source, target): a full solve from the points,
 //                   with every number of Diagnostics,
 //   status_only/METHOD/N  the same with SolveOptions::diagnostics = false (status, reason and
-//                   transform, as inside RANSAC or ICP loops).
+//                   transform, as inside RANSAC or ICP loops),
+//   moments_kernel/KERNEL/N  compute_moments through each loop available here (portable,
+//                   avx2_fma, avx512; detail::MomentsKernel), N in {4, 8, .., 1e3, 1e6}.
 // Every benchmark reports items_per_second (solves per second) and, for the solvers, the
 // rotation error (rad) and translation error of that very problem against the truth, so the
 // accuracy is checked inside the same run (rot_err, t_err counters; a solver whose error exceeds
@@ -77,6 +79,17 @@ void bm_moments(benchmark::State& state, Eigen::Index n) {
   const Problem& p = problem(n);
   for ([[maybe_unused]] auto _ : state) {
     PointMoments m = compute_moments(p.source, p.target);
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetBytesProcessed(state.iterations() * 48 * n);
+}
+
+// compute_moments through one given loop (detail::MomentsKernel), to compare them in one run.
+void bm_moments_kernel(benchmark::State& state, detail::MomentsKernel kernel, Eigen::Index n) {
+  const Problem& p = problem(n);
+  for ([[maybe_unused]] auto _ : state) {
+    PointMoments m = detail::compute_moments(p.source, p.target, kernel);
     benchmark::DoNotOptimize(m);
   }
   state.SetItemsProcessed(state.iterations());
@@ -188,6 +201,17 @@ int main(int argc, char** argv) {
     for (Method m : all_methods()) {
       benchmark::RegisterBenchmark((std::string("status_only/") + method_name(m) + suffix).c_str(),
                                    bm_solve, m, n, false);
+    }
+  }
+  for (detail::MomentsKernel kernel :
+       {detail::MomentsKernel::kPortable, detail::MomentsKernel::kAvx2Fma,
+        detail::MomentsKernel::kAvx512}) {
+    if (!detail::moments_kernel_available(kernel)) continue;
+    for (Eigen::Index n : {4, 8, 16, 32, 64, 100, 1000, 1000000}) {
+      benchmark::RegisterBenchmark((std::string("moments_kernel/") +
+                                    detail::moments_kernel_name(kernel) + "/" + std::to_string(n))
+                                       .c_str(),
+                                   bm_moments_kernel, kernel, static_cast<Eigen::Index>(n));
     }
   }
   benchmark::Initialize(&argc, argv);

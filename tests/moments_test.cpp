@@ -7,6 +7,12 @@
 #include <string>
 #include <vector>
 
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/mman.h>
+#include <unistd.h>
+#define GEORIENT_TEST_GUARD_PAGE 1
+#endif
+
 #include "georient/error.hpp"
 #include "georient/moments.hpp"
 #include "test_util.hpp"
@@ -70,8 +76,9 @@ TEST(Moments, MatchesTwoPassReferenceAtEcefMagnitude) {
 // The unit-weight loops (moments.hpp, detail::MomentsKernel) available here.
 std::vector<detail::MomentsKernel> kernels() {
   std::vector<detail::MomentsKernel> k = {detail::MomentsKernel::kPortable};
-  if (detail::moments_kernel_available(detail::MomentsKernel::kAvx2Fma)) {
-    k.push_back(detail::MomentsKernel::kAvx2Fma);
+  for (detail::MomentsKernel kernel :
+       {detail::MomentsKernel::kAvx2Fma, detail::MomentsKernel::kAvx512}) {
+    if (detail::moments_kernel_available(kernel)) k.push_back(kernel);
   }
   return k;
 }
@@ -100,8 +107,13 @@ TEST(Moments, EveryKernelMatchesReferenceAtAnyCountAndStride) {
       EXPECT_LE(max_abs_diff(m.source_scatter, ref.sp) / scale, 1e-14) << name << " " << n;
       EXPECT_LE(max_abs_diff(m.target_scatter, ref.sq) / scale, 1e-14) << name << " " << n;
       EXPECT_EQ(m.source_scatter, m.source_scatter.transpose()) << name;
-      EXPECT_EQ(strided.cross_covariance, m.cross_covariance) << name << " " << n;
-      EXPECT_EQ(strided.source_scatter, m.source_scatter) << name << " " << n;
+      // Strided storage runs the same loop (the AVX-512 one hands it to the AVX2 loop).
+      const PointMoments same_loop =
+          kernel == detail::MomentsKernel::kAvx512
+              ? detail::compute_moments(p, q, detail::MomentsKernel::kAvx2Fma)
+              : m;
+      EXPECT_EQ(strided.cross_covariance, same_loop.cross_covariance) << name << " " << n;
+      EXPECT_EQ(strided.source_scatter, same_loop.source_scatter) << name << " " << n;
     }
   }
 }
@@ -110,7 +122,8 @@ TEST(Moments, EveryKernelFlagsANonFiniteCoordinateAnywhere) {
   for (detail::MomentsKernel kernel : kernels()) {
     for (double bad : {std::numeric_limits<double>::quiet_NaN(),
                        std::numeric_limits<double>::infinity(), 1e200 /* square overflows */}) {
-      for (Eigen::Index n : {1, 4, 7}) {
+      // 1, 4, 7: only the AVX-512 loop's masked last step; 8: one whole step; 17: both.
+      for (Eigen::Index n : {1, 4, 7, 8, 17}) {
         // A single point is its own reference, so 1e200 there is shifted to 0: finite, rightly.
         if (n == 1 && std::isfinite(bad)) continue;
         for (Eigen::Index k = 0; k < 3 * n; ++k) {
@@ -128,13 +141,128 @@ TEST(Moments, EveryKernelFlagsANonFiniteCoordinateAnywhere) {
   }
 }
 
+TEST(Moments, EveryKernelMatchesReferenceAcrossStepAndBlockEnds) {
+  // Every remainder modulo 8 (the AVX-512 loop's step; the last 1..7 points are read with masked
+  // loads) at the start, around the 256-point blocks of the other loops and around the AVX-512
+  // loop's 2048-point blocks (8 lanes of 256 points).
+  std::vector<Eigen::Index> counts;
+  for (Eigen::Index base : {0, 248, 504, 2040, 4088}) {
+    for (Eigen::Index k = 1; k <= 17; ++k) counts.push_back(base + k);
+  }
+  std::mt19937_64 rng(12);
+  for (detail::MomentsKernel kernel : kernels()) {
+    const std::string name = detail::moments_kernel_name(kernel);
+    for (Eigen::Index n : counts) {
+      const Eigen::Matrix3Xd p = random_points(rng, n, 20.0, Eigen::Vector3d(4.2e6, 0.9e6, 4.7e6));
+      const Eigen::Matrix3Xd q = random_points(rng, n, 20.0, Eigen::Vector3d(5e5, 5.2e6, 300.0));
+      const PointMoments m = detail::compute_moments(p, q, kernel);
+      const Reference ref = two_pass(p, q, Eigen::VectorXd::Ones(n));
+      const double scale = 400.0 * static_cast<double>(n);
+      EXPECT_EQ(m.num_points, n) << name << " " << n;
+      EXPECT_TRUE(m.finite) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.source_centroid, ref.pc), 2e-9) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.target_centroid, ref.qc), 2e-9) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.cross_covariance, ref.cross) / scale, 1e-14) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.source_scatter, ref.sp) / scale, 1e-14) << name << " " << n;
+      EXPECT_LE(max_abs_diff(m.target_scatter, ref.sq) / scale, 1e-14) << name << " " << n;
+    }
+  }
+}
+
+TEST(Moments, EveryKernelIgnoresWhatFollowsTheArrays) {
+  // The arrays are the first n columns of larger buffers whose further columns hold NaN: a loop
+  // that read a lane past the last point into its sums would turn them NaN. The sums must be
+  // those of the same points in exact-sized arrays, bit for bit.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::mt19937_64 rng(13);
+  for (detail::MomentsKernel kernel : kernels()) {
+    const std::string name = detail::moments_kernel_name(kernel);
+    for (Eigen::Index n = 1; n <= 40; ++n) {
+      Eigen::Matrix3Xd p_buffer = Eigen::Matrix3Xd::Constant(3, n + 8, nan);
+      Eigen::Matrix3Xd q_buffer = Eigen::Matrix3Xd::Constant(3, n + 8, nan);
+      p_buffer.leftCols(n) = random_points(rng, n, 5.0, Eigen::Vector3d(6.4e6, 0, 0));
+      q_buffer.leftCols(n) = random_points(rng, n, 5.0, Eigen::Vector3d(0, 0, 6.4e6));
+      const Eigen::Matrix3Xd p = p_buffer.leftCols(n), q = q_buffer.leftCols(n);
+      const PointMoments in_buffer =
+          detail::compute_moments(p_buffer.leftCols(n), q_buffer.leftCols(n), kernel);
+      const PointMoments exact = detail::compute_moments(p, q, kernel);
+      EXPECT_TRUE(in_buffer.finite) << name << " " << n;
+      EXPECT_EQ(in_buffer.shifted_source_sum, exact.shifted_source_sum) << name << " " << n;
+      EXPECT_EQ(in_buffer.shifted_target_sum, exact.shifted_target_sum) << name << " " << n;
+      EXPECT_EQ(in_buffer.shifted_cross, exact.shifted_cross) << name << " " << n;
+      EXPECT_EQ(in_buffer.shifted_source_scatter, exact.shifted_source_scatter) << name << " " << n;
+      EXPECT_EQ(in_buffer.shifted_target_scatter, exact.shifted_target_scatter) << name << " " << n;
+    }
+  }
+}
+
+#ifdef GEORIENT_TEST_GUARD_PAGE
+// Two arrays whose last coordinate is the last double before an inaccessible page, so a read of
+// a single byte past either array faults (the AVX-512 loop's masked loads must leave those lanes
+// out; the AVX2 loop loads its last point element by element).
+class GuardedArrays {
+ public:
+  explicit GuardedArrays(Eigen::Index n) : n_(n) {
+    page_ = static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+    bytes_ = 4 * page_;  // [data page, guard page] twice
+    void* m = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    base_ = m == MAP_FAILED ? nullptr : static_cast<char*>(m);
+    if (base_ == nullptr || mprotect(base_ + page_, page_, PROT_NONE) != 0 ||
+        mprotect(base_ + 3 * page_, page_, PROT_NONE) != 0) {
+      ok_ = false;
+    }
+  }
+  ~GuardedArrays() {
+    if (base_ != nullptr) munmap(base_, bytes_);
+  }
+  GuardedArrays(const GuardedArrays&) = delete;
+  GuardedArrays& operator=(const GuardedArrays&) = delete;
+  bool ok() const { return ok_ && 3 * n_ * sizeof(double) <= page_; }
+  double* source() { return end_of(base_ + page_); }
+  double* target() { return end_of(base_ + 3 * page_); }
+
+ private:
+  double* end_of(char* guard) { return reinterpret_cast<double*>(guard) - 3 * n_; }
+  Eigen::Index n_;
+  std::size_t page_ = 0, bytes_ = 0;
+  char* base_ = nullptr;
+  bool ok_ = true;
+};
+
+TEST(Moments, EveryKernelReadsNothingPastTheArrays) {
+  std::mt19937_64 rng(14);
+  for (detail::MomentsKernel kernel : kernels()) {
+    const std::string name = detail::moments_kernel_name(kernel);
+    for (Eigen::Index n = 1; n <= 40; ++n) {
+      GuardedArrays guarded(n);
+      ASSERT_TRUE(guarded.ok());
+      Eigen::Map<Eigen::Matrix3Xd> p(guarded.source(), 3, n), q(guarded.target(), 3, n);
+      p = random_points(rng, n, 5.0, Eigen::Vector3d(6.4e6, 0, 0));
+      q = random_points(rng, n, 5.0, Eigen::Vector3d(0, 0, 6.4e6));
+      const Eigen::Matrix3Xd p_copy = p, q_copy = q;
+      const PointMoments m = detail::compute_moments(p, q, kernel);  // would fault past the end
+      const PointMoments copy = detail::compute_moments(p_copy, q_copy, kernel);
+      EXPECT_EQ(m.shifted_cross, copy.shifted_cross) << name << " " << n;
+      EXPECT_EQ(m.shifted_source_scatter, copy.shifted_source_scatter) << name << " " << n;
+    }
+  }
+}
+#endif
+
 TEST(Moments, AutoKernelIsTheBestAvailable) {
   const bool avx2 = detail::moments_kernel_available(detail::MomentsKernel::kAvx2Fma);
-  EXPECT_STREQ(detail::moments_kernel_name(detail::MomentsKernel::kAuto),
-               avx2 ? "avx2_fma" : "portable");
+  const bool avx512 = detail::moments_kernel_available(detail::MomentsKernel::kAvx512);
+  EXPECT_STREQ(detail::moments_kernel_name(detail::MomentsKernel::kAuto), avx512 ? "avx512"
+                                                                          : avx2 ? "avx2_fma"
+                                                                                 : "portable");
+  const Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 4);
   if (!avx2) {
-    const Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, 4);
     EXPECT_THROW(detail::compute_moments(p, p, detail::MomentsKernel::kAvx2Fma), Error);
+  }
+  if (!avx512) {
+    EXPECT_THROW(detail::compute_moments(p, p, detail::MomentsKernel::kAvx512), Error);
+  } else {
+    EXPECT_TRUE(avx2);  // the AVX-512 kernel hands strided arrays to the AVX2 loop
   }
 }
 

@@ -18,15 +18,22 @@
 // centred sums are then recovered from the shifted sums. With the reference inside the data the
 // offset of the centroid is at most the extent of the block, so the recovery loses at most a factor
 // (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates. The sums are blocked:
-// 256 points into fresh accumulators, 256 such blocks into a running sum, only those into the
-// totals, so no running sum adds more than 256 terms and the rounding of a 1e6-point pass stays at
-// a few hundred ulp (measured: 1e-15 rad on the rotation at N = 1e6, docs/PERFORMANCE.md).
+// 256 points into fresh accumulators (into each lane of one, in the AVX-512 loop), 256 such
+// blocks into a running sum, only those into the totals, so no running sum adds more than 256
+// terms and the rounding of a 1e6-point pass stays at a few hundred ulp (measured: 1e-15 rad on
+// the rotation at N = 1e6, docs/PERFORMANCE.md).
 //
-// Speed: with unit weights on an x86-64 CPU with AVX2 and FMA (checked at run time; the build
-// itself stays portable) the pass runs one point per step in 4-wide registers, about 7 cycles per
-// point (about 2x a plain read of the arrays at N = 1e6 on an idle machine, docs/PERFORMANCE.md;
-// it is bound by its shuffles and multiply-adds, not by memory); elsewhere a portable
-// two-lane loop is used. Both give the same sums to rounding (detail::MomentsKernel).
+// Speed: with unit weights on x86-64 the loop is picked at run time by CPU check (the build itself
+// stays portable; detail::MomentsKernel). With AVX-512F it runs eight points per step, transposed
+// to x, y, z in 8-wide registers: at N = 1e6 about 2.4 - 2.7 ms, 1.15 - 1.3x a plain read of the
+// arrays (2-core Emerald Rapids Xeon, idle to lightly loaded; the AVX2 loop takes 4.0 - 4.5 ms
+// there), so close to memory bound; in cache about 2 ns per point (N = 1000: 2.1 us against
+// 3.1 us for the AVX2 loop). Below 96 points (where its fixed cost, ~160 ns, dominates) and for
+// arrays with an outer stride other than 3 the AVX2 + FMA loop runs instead: one point per step
+// in 4-wide registers, about 7 cycles per point, bound by its shuffles and multiply-adds, not by
+// memory; up to 256 points (one block) it finalises the sums in its registers (~70 ns at N = 4).
+// Without either, a portable two-lane loop is used. All give the same sums to rounding
+// (closed_form_bench moments_kernel/KERNEL/N compares them).
 #pragma once
 
 #include <Eigen/Core>
@@ -77,13 +84,16 @@ namespace detail {
 /// The loops of the unit-weight pass, for tests and benchmarks; compute_moments() picks kAuto.
 /// They differ only in the order of the roundings (both add every sum in blocks of 256 points).
 enum class MomentsKernel {
-  kAuto,      ///< kAvx2Fma where the CPU has AVX2 and FMA (checked at run time), else kPortable
+  kAuto,      ///< kAvx512 where the CPU has AVX-512F (checked at run time), else kAvx2Fma where
+              ///< it has AVX2 and FMA, else kPortable; below 96 points kAvx512 runs as kAvx2Fma
   kPortable,  ///< two points per step in SSE2-width lanes; any CPU
   kAvx2Fma,   ///< one point per step in a 4-wide AVX2 register with fused multiply-adds (x86-64)
+  kAvx512,    ///< eight points per step, transposed to x, y, z in 8-wide AVX-512 registers
+              ///< (x86-64 with AVX-512F); arrays with an outer stride other than 3 run kAvx2Fma
 };
 /// True if this build and this CPU can run `kernel`.
 bool moments_kernel_available(MomentsKernel kernel);
-/// "portable" or "avx2_fma": what `kernel` runs here (kAuto resolved).
+/// "portable", "avx2_fma" or "avx512": what `kernel` runs here (kAuto resolved).
 const char* moments_kernel_name(MomentsKernel kernel);
 /// compute_moments() with unit weights through the given loop; Error if it is not available.
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
