@@ -40,6 +40,11 @@ endif()
 add_library(georient_warnings INTERFACE)
 target_compile_options(georient_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>)
+# The libraries are position-independent (POSITION_INDEPENDENT_CODE, so they link into shared
+# objects); without this flag GCC then treats every exported function as interposable and never
+# inlines one into a caller in its own file (e.g. method_group() into the solvers).
+target_compile_options(georient_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-semantic-interposition>)
 if(GEORIENT_NATIVE)
   target_compile_options(georient_warnings INTERFACE -march=native)
 endif()

@@ -608,6 +608,37 @@ TEST(ClosedForm, HornQuarticPathMatchesTheNearestRotation) {
   EXPECT_FALSE(detail::horn_quaternion_by_quartic(-Eigen::Matrix3d::Identity(), 3.0).has_value());
 }
 
+TEST(ClosedForm, HornQuarticPathIsExactlyScaleInvariant) {
+  // The quartic path scales P by a power of two (exact) before its cofactors (cubic in P) and
+  // squared residual test (of degree eight), so M in any units gives the same answer bit for bit,
+  // including the hand-overs of thin sets. (Unscaled, M ~ 1e30 makes both sides of the residual
+  // test overflow to inf, and inf <= inf would accept any vector; M ~ 1e-30 underflows to 0 <= 0.)
+  std::mt19937_64 rng(5);
+  int handed_over = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double thin = trial % 2 == 0 ? 1.0 : 1e-3;
+    const Eigen::Matrix3Xd p =
+        Eigen::Vector3d(1.0, thin, thin).asDiagonal() * random_points(rng, 4 + trial % 7, 1.0);
+    const Eigen::Matrix3Xd q = add_noise(rng, random_truth(rng).apply(p), 1e-3 * thin);
+    const PointMoments m = compute_moments(p, q);
+    const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
+    const auto v = detail::horn_quaternion_by_quartic(m.cross_covariance, upper);
+    if (thin == 1.0) {
+      ASSERT_TRUE(v.has_value()) << trial;
+    }
+    handed_over += v.has_value() ? 0 : 1;
+    for (int e : {-100, -60, 60, 100}) {
+      const double f = std::ldexp(1.0, e);  // M from ~1e-30 to ~1e30
+      const auto scaled = detail::horn_quaternion_by_quartic(f * m.cross_covariance, f * upper);
+      ASSERT_EQ(scaled.has_value(), v.has_value()) << trial << " 2^" << e;
+      if (v) {
+        EXPECT_EQ(*scaled, *v) << trial << " 2^" << e;
+      }
+    }
+  }
+  EXPECT_GT(handed_over, 0);  // the thin sets did exercise the refusal
+}
+
 TEST(ClosedForm, MethodNamesRoundTrip) {
   for (Method m : all_methods()) {
     ASSERT_TRUE(method_from_name(method_name(m)).has_value());

@@ -13,7 +13,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 #include "georient/error.hpp"
 
@@ -21,6 +23,15 @@ namespace georient {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Forces inlining of the small helpers of the quartic path: called out of line they hand their
+// results back through memory written element by element and read back as vectors, a store-
+// forwarding stall each time (measured with perf: ~15 % of a status-only solve at N = 4).
+#if defined(__GNUC__) || defined(__clang__)
+#define GEORIENT_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define GEORIENT_ALWAYS_INLINE inline
+#endif
 
 struct MethodInfo {
   Method method;
@@ -313,7 +324,7 @@ ScatterBounds scatter_bounds(const Eigen::Matrix3d& s) {
 }
 
 // ||M||_F^2, ||cof M||_F^2 and det M: the coefficients of det(lambda I - M^t M) (lambda^3 - tm
-// lambda^2 + gm lambda - det^2) and, with them, of Horn's quartic (horn_quaternion()).
+// lambda^2 + gm lambda - det^2) and, with them, of Horn's quartic (horn_eigenvector_by_quartic()).
 struct CrossInvariants {
   double tm, gm, det;
 };
@@ -330,14 +341,16 @@ bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
   const double tol2 = opt.degeneracy_tolerance * opt.degeneracy_tolerance;
   const auto spread = [&](const Eigen::Matrix3d& scatter, const Eigen::Vector3d& reference,
                           bool need_volume) {
+    // The bounds as products, not quotients (the denominators are positive once the previous
+    // test passed; NaN fails every test either way): no divisions in the chain.
     const ScatterBounds b = scatter_bounds(scatter);
     const double floor = 64.0 * kEps * std::max(1.0, reference.cwiseAbs().maxCoeff());
-    if (!(b.trace / (3.0 * m.weight_sum) > floor * floor)) return false;  // coincident?
+    if (!(b.trace > 3.0 * m.weight_sum * floor * floor)) return false;  // coincident?
     const double t2 = b.trace * b.trace;
-    if (!((b.minors - kSlack * t2) / (3.0 * t2) > tol2)) return false;  // collinear?
+    if (!(b.minors - kSlack * t2 > 3.0 * t2 * tol2)) return false;  // collinear?
     // Planar, or so thin that the affine solve would round to > 1e-9 (check_data())?
-    return !need_volume || (b.det - kSlack * t2 * b.trace) / (b.trace * b.minors) >
-                               1.01 * std::max(tol2, kEps / 1e-9);
+    return !need_volume ||
+           b.det - kSlack * t2 * b.trace > 1.01 * std::max(tol2, kEps / 1e-9) * b.trace * b.minors;
   };
   const bool affine = is_affine_family(method);
   if (!spread(m.source_scatter, m.source_reference, affine) ||
@@ -346,81 +359,112 @@ bool certified(Method method, const PointMoments& m, const SolveOptions& opt,
   }
   if (method == Method::kAffine) return true;  // no orthogonal factor, no statement about M
   const auto [tm, gm, det] = invariants;
-  // det M > 0 with s3 / s1 > tol: not rank deficient, no reflection, uniqueness gap > tol.
-  if (!((det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > opt.degeneracy_tolerance)) {
-    return false;
-  }
+  // det M > 0 with s3 / s1 > tol: not rank deficient, no reflection, uniqueness gap > tol. As
+  // above without quotients: with v = det M less its rounding allowance, v / sqrt(gm tm) > c
+  // <=> v > 0 and v^2 > c^2 gm tm (c > 0).
+  const double volume = det - kSlack * tm * std::sqrt(tm);
+  const double tol = opt.degeneracy_tolerance;
+  if (!(volume > 0.0 && volume * volume > tol * tol * gm * tm)) return false;
   // The eig(M^t M) methods also need eps (s1 / s2)^2 <= 1e-9 and eps s1 / s3 <= 1e-9
   // (check_data(), solve_impl()).
   const bool via_eig =
       method == Method::kHornMatrix || method == Method::kExactO3 || method == Method::kExactSO3;
-  return !via_eig ||
-         ((gm - kSlack * tm * tm) / (3.0 * tm * tm) > 1.01 * kEps / 1e-9 &&
-          (det - kSlack * tm * std::sqrt(tm)) / std::sqrt(gm * tm) > 1.01 * kEps / 1e-9);
+  constexpr double kThin = 1.01 * kEps / 1e-9;
+  return !via_eig || (gm - kSlack * tm * tm > 3.0 * kThin * tm * tm &&
+                      volume * volume > kThin * kThin * gm * tm);
 }
 
-// The eigenvector of a simple eigenvalue lambda of a symmetric 4x4 K: a column of the adjugate
-// of A = K - lambda I, which has rank one, c q q^t. The column of the largest diagonal cofactor is
-// taken (|c| q_j^2 largest). The cofactors come from the 2x2 minors of rows 0-1 (s) and rows
-// 2-3 (c) of A (Laplace expansion). Returns false when even the largest is negligible (lambda not
-// simple); `scale` bounds the magnitude of every eigenvalue.
-bool adjugate_eigenvector(const Eigen::Matrix4d& k, double lambda, double scale,
-                          Eigen::Vector4d& q) {
-  Eigen::Matrix4d a = k;
-  a.diagonal().array() -= lambda;
-  const double s0 = a(0, 0) * a(1, 1) - a(1, 0) * a(0, 1),
-               s1 = a(0, 0) * a(1, 2) - a(1, 0) * a(0, 2);
-  const double s2 = a(0, 0) * a(1, 3) - a(1, 0) * a(0, 3),
-               s3 = a(0, 1) * a(1, 2) - a(1, 1) * a(0, 2);
-  const double s4 = a(0, 1) * a(1, 3) - a(1, 1) * a(0, 3),
-               s5 = a(0, 2) * a(1, 3) - a(1, 2) * a(0, 3);
-  const double c5 = a(2, 2) * a(3, 3) - a(3, 2) * a(2, 3),
-               c4 = a(2, 1) * a(3, 3) - a(3, 1) * a(2, 3);
-  const double c3 = a(2, 1) * a(3, 2) - a(3, 1) * a(2, 2),
-               c2 = a(2, 0) * a(3, 3) - a(3, 0) * a(2, 3);
-  const double c1 = a(2, 0) * a(3, 2) - a(3, 0) * a(2, 2),
-               c0 = a(2, 0) * a(3, 1) - a(3, 0) * a(2, 1);
-  const double d[4] = {
-      a(1, 1) * c5 - a(1, 2) * c4 + a(1, 3) * c3, a(0, 0) * c5 - a(0, 2) * c2 + a(0, 3) * c1,
-      a(3, 0) * s4 - a(3, 1) * s2 + a(3, 3) * s0, a(2, 0) * s3 - a(2, 1) * s1 + a(2, 2) * s0};
+// A symmetric 4x4 matrix as the ten scalars of its upper triangle. The quartic path computes
+// with these in registers: a Matrix4d written element by element and read back as vectors
+// stalls on store forwarding, which at N = 4 cost as much as the arithmetic.
+struct Sym4 {
+  double a00, a01, a02, a03, a11, a12, a13, a22, a23, a33;
+
+  Eigen::Vector4d operator*(const Eigen::Vector4d& v) const {
+    return {a00 * v(0) + a01 * v(1) + a02 * v(2) + a03 * v(3),
+            a01 * v(0) + a11 * v(1) + a12 * v(2) + a13 * v(3),
+            a02 * v(0) + a12 * v(1) + a22 * v(2) + a23 * v(3),
+            a03 * v(0) + a13 * v(1) + a23 * v(2) + a33 * v(3)};
+  }
+  double squared_norm() const {  // Frobenius
+    return a00 * a00 + a11 * a11 + a22 * a22 + a33 * a33 +
+           2.0 * (a01 * a01 + a02 * a02 + a03 * a03 + a12 * a12 + a13 * a13 + a23 * a23);
+  }
+  Eigen::Matrix4d matrix() const {
+    Eigen::Matrix4d k;
+    k << a00, a01, a02, a03, a01, a11, a12, a13, a02, a12, a22, a23, a03, a13, a23, a33;
+    return k;
+  }
+};
+
+// The eigenvector of a simple eigenvalue lambda1 of a symmetric 4x4 K, given lambda ~ lambda1:
+// from the adjugate of A = K - lambda I. With (lambda_i, u_i) the eigen-pairs of K,
+// adj A = sum_i prod_{k != i} (lambda_k - lambda) u_i u_i^t, whose first term is c u_1 u_1^t and
+// whose others carry the factor lambda1 - lambda: a column of adj A is u_1 up to a relative error
+// |lambda1 - lambda| / gap, and multiplying it by adj A once more (a step of inverse iteration,
+// adj A being det A times the inverse) squares that error. One step suffices wherever the first
+// column is good to ~1e-7 (the root's rounding over the eigen-gap): the square is then below the
+// residual test of top_eigenpair_quartic(), which hands every other case to the general solver.
+// The vector is then as accurate as its cofactors (eps sigma1 / sigma2 of M, the accuracy of a
+// general symmetric eigen-solver; measured: more accurate than Eigen's on random sets). The
+// column is that of the largest diagonal cofactor (|c| u_1j^2 largest); the cofactors come from
+// the 2x2 minors of rows 0-1 (s) and rows 2-3 (c) of A (Laplace expansion). q is left
+// unnormalised (the callers divide by q^t q where they need unit length: no square roots).
+// Returns false when that diagonal cofactor is below 1e-6 scale^3 (`scale` bounds the magnitude
+// of every eigenvalue): lambda1 is not simple, or so nearly double (relative eigen-gap below
+// ~2e-6) that the root's own rounding, ~sqrt(eps) at a double and ~eps^(1/3) at a triple root,
+// could pass for a gap, and any vector of the eigenspace would pass the residual test. (solve()
+// refuses gaps below its degeneracy tolerance before; the general solver answers the rest.)
+GEORIENT_ALWAYS_INLINE bool adjugate_eigenvector(const Sym4& k, double lambda, double scale,
+                                                 Eigen::Vector4d& q) {
+  const double a00 = k.a00 - lambda, a11 = k.a11 - lambda, a22 = k.a22 - lambda,
+               a33 = k.a33 - lambda;
+  const double a01 = k.a01, a02 = k.a02, a03 = k.a03, a12 = k.a12, a13 = k.a13, a23 = k.a23;
+  const double s0 = a00 * a11 - a01 * a01, s1 = a00 * a12 - a01 * a02;
+  const double s2 = a00 * a13 - a01 * a03, s3 = a01 * a12 - a11 * a02;
+  const double s4 = a01 * a13 - a11 * a03;
+  const double c5 = a22 * a33 - a23 * a23, c4 = a12 * a33 - a13 * a23;
+  const double c3 = a12 * a23 - a13 * a22, c2 = a02 * a33 - a03 * a23;
+  const double c1 = a02 * a23 - a03 * a22, c0 = a02 * a13 - a03 * a12;
+  // The ten entries of the symmetric adjugate.
+  const Sym4 adj = {a11 * c5 - a12 * c4 + a13 * c3, a12 * c2 - a01 * c5 - a13 * c1,
+                    a01 * c4 - a11 * c2 + a13 * c0, a11 * c1 - a01 * c3 - a12 * c0,
+                    a00 * c5 - a02 * c2 + a03 * c1, a01 * c2 - a00 * c4 - a03 * c0,
+                    a00 * c3 - a01 * c1 + a02 * c0, a03 * s4 - a13 * s2 + a33 * s0,
+                    a13 * s1 - a03 * s3 - a23 * s0, a02 * s3 - a12 * s1 + a22 * s0};
+  const double d[4] = {adj.a00, adj.a11, adj.a22, adj.a33};
   int j = 0;
   for (int i = 1; i < 4; ++i) {
     if (std::abs(d[i]) > std::abs(d[j])) j = i;
   }
-  if (!(std::abs(d[j]) > 1e-12 * scale * scale * scale)) return false;
-  switch (j) {  // column j of adj A (symmetric)
+  if (!(std::abs(d[j]) > 1e-6 * scale * scale * scale)) return false;
+  Eigen::Vector4d column;
+  switch (j) {  // column j of adj A
     case 0:
-      q << d[0], -a(1, 0) * c5 + a(1, 2) * c2 - a(1, 3) * c1,
-          a(1, 0) * c4 - a(1, 1) * c2 + a(1, 3) * c0, -a(1, 0) * c3 + a(1, 1) * c1 - a(1, 2) * c0;
+      column << adj.a00, adj.a01, adj.a02, adj.a03;
       break;
     case 1:
-      q << -a(0, 1) * c5 + a(0, 2) * c4 - a(0, 3) * c3, d[1],
-          -a(0, 0) * c4 + a(0, 1) * c2 - a(0, 3) * c0, a(0, 0) * c3 - a(0, 1) * c1 + a(0, 2) * c0;
+      column << adj.a01, adj.a11, adj.a12, adj.a13;
       break;
     case 2:
-      q << a(3, 1) * s5 - a(3, 2) * s4 + a(3, 3) * s3, -a(3, 0) * s5 + a(3, 2) * s2 - a(3, 3) * s1,
-          d[2], -a(3, 0) * s3 + a(3, 1) * s1 - a(3, 2) * s0;
+      column << adj.a02, adj.a12, adj.a22, adj.a23;
       break;
     default:
-      q << -a(2, 1) * s5 + a(2, 2) * s4 - a(2, 3) * s3, a(2, 0) * s5 - a(2, 2) * s2 + a(2, 3) * s1,
-          -a(2, 0) * s4 + a(2, 1) * s2 - a(2, 3) * s0, d[3];
+      column << adj.a03, adj.a13, adj.a23, adj.a33;
       break;
   }
-  q /= std::sqrt(q.squaredNorm());
+  q = adj * column;
   return true;
 }
 
 // Horn (1987, §4.C) finds the largest eigenvalue of his 4x4 matrix as the largest root of its
 // characteristic quartic. Here: Newton's method from an upper bound (monotone: above the largest
-// root the quartic is increasing and convex), then the eigenvector from the adjugate. That vector
-// carries the root's rounding divided by the eigen-gap; where a bound says this may exceed 4 eps,
-// the vector is computed once more at its Rayleigh quotient, which is exact to second order, so
-// the error is then only that of the cofactors (eps times sigma1 / sigma2), the accuracy of a
-// general symmetric eigen-solver, at a fraction of its cost. Returns false when
-// the iteration does not settle or the root is not simple (the caller then uses the general
-// solver). `second`, if given, receives the next eigenvalue (the largest root of the deflated
-// cubic, by Newton's method from lambda1).
-bool top_eigenpair_quartic(const Eigen::Matrix4d& k, const double (&coefficients)[4], double upper,
+// root the quartic is increasing and convex), then the eigenvector from the adjugate with one
+// step of inverse iteration (adjugate_eigenvector()). Returns false when the iteration does not
+// settle, the root is not simple or the vector fails the residual test below (the caller then
+// uses the general solver). `second`, if given, receives the next eigenvalue (the largest root of
+// the deflated cubic, by Newton's method from lambda1).
+bool top_eigenpair_quartic(const Sym4& k, const double (&coefficients)[4], double upper,
                            Eigen::Vector4d& q, double& lambda1, double* second) {
   // det(lambda I - K) = lambda^4 + a3 lambda^3 + a2 lambda^2 + a1 lambda + a0.
   const double a3 = coefficients[0], a2 = coefficients[1], a1 = coefficients[2],
@@ -437,31 +481,29 @@ bool top_eigenpair_quartic(const Eigen::Matrix4d& k, const double (&coefficients
     if (!(dp > 0.0)) break;  // not above the largest root after all
     const double step = p / dp;
     lambda -= step;
-    if (step <= 4.0 * kEps * std::abs(lambda)) {
+    // Near the root Newton's error squares with each step (e' ~ e^2 p'' / 2p'), so after a step
+    // of at most 16 ulp what remains is below the root's own rounding, which the inverse
+    // iteration in adjugate_eigenvector() removes from the vector.
+    if (step <= 16.0 * kEps * std::abs(lambda)) {
       settled = true;
       break;
     }
   }
   if (!settled || !std::isfinite(lambda)) return false;
   if (!adjugate_eigenvector(k, lambda, upper, q)) return false;
-  // The root's rounding is about eps S / p'(lambda), S the sum of the magnitudes of the Horner
-  // terms, and turns q by that over the eigen-gap lambda1 - lambda2 = p' / ((lambda1 - lambda3)
-  // (lambda1 - lambda4)) >= 2 p' / p''. Refine when that bound exceeds 4 eps (measured on random
-  // 4-point sets: about half of them, nearly all thin ones, none at N = 100; the result is then
-  // as accurate as with refinement always).
-  const double l2 = lambda * lambda;
-  const double size = l2 * l2 + std::abs(a3) * l2 * std::abs(lambda) + std::abs(a2) * l2 +
-                      std::abs(a1) * std::abs(lambda) + std::abs(a0);
-  const double slope = ((4.0 * lambda + 3.0 * a3) * lambda + 2.0 * a2) * lambda + a1;
-  const double curvature = (12.0 * lambda + 6.0 * a3) * lambda + 2.0 * a2;
-  if (size * curvature > 8.0 * slope * slope) {
-    const Eigen::Vector4d v = q;
-    if (!adjugate_eigenvector(k, v.dot(k * v), upper, q)) return false;
-  }
   // Accept only what a backward-stable solver would give: q an exact eigenvector of a matrix
-  // within a few dozen ulp of K. (Otherwise, e.g. for a thin configuration, the general solver.)
-  lambda1 = q.dot(k * q);
-  if (!((k * q - lambda1 * q).norm() <= 64.0 * kEps * k.norm())) return false;
+  // within a few dozen ulp of K, |K q - rho q| <= 64 eps |K| |q| with rho = q^t K q / q^t q the
+  // Rayleigh quotient; multiplied through by q^t q and squared, so neither a division nor a
+  // square root lies on the way. (Otherwise, e.g. for a thin configuration, the general solver.)
+  const Eigen::Vector4d kq = k * q;
+  const double qq = q.squaredNorm();
+  const double qkq = q.dot(kq);
+  constexpr double kResidual = 64.0 * kEps;
+  if (!((qq * kq - qkq * q).squaredNorm() <=
+        kResidual * kResidual * k.squared_norm() * qq * qq * qq)) {
+    return false;
+  }
+  lambda1 = qkq / qq;
   if (second != nullptr) {
     // (lambda - lambda1)(lambda^3 + b2 lambda^2 + b1 lambda + b0) = the quartic.
     const double b2 = a3 + lambda1, b1 = a2 + lambda1 * b2, b0 = a1 + lambda1 * b1;
@@ -521,44 +563,80 @@ Eigen::Quaterniond walker_rotation(const PointMoments& m, const NormalPairs* nor
 // H = M^t exactly as printed in [L] (scalar part first). `upper` bounds that eigenvalue from
 // above: max <R, M> <= sum |q'| |p'| <= sqrt(tr Sp tr Sq) (Cauchy-Schwarz; equal for noise-free
 // data, so Newton's method starts at the root). eigen_gap is computed when asked for (non-null).
-Eigen::Matrix4d horn_p(const Eigen::Matrix3d& m) {
-  const Eigen::Matrix3d h = m.transpose();
-  Eigen::Matrix4d p;
-  p << h(0, 0) + h(1, 1) + h(2, 2), h(1, 2) - h(2, 1), h(2, 0) - h(0, 2), h(0, 1) - h(1, 0),
-      h(1, 2) - h(2, 1), h(0, 0) - h(1, 1) - h(2, 2), h(0, 1) + h(1, 0), h(2, 0) + h(0, 2),
-      h(2, 0) - h(0, 2), h(0, 1) + h(1, 0), h(1, 1) - h(0, 0) - h(2, 2), h(1, 2) + h(2, 1),
-      h(0, 1) - h(1, 0), h(2, 0) + h(0, 2), h(1, 2) + h(2, 1), h(2, 2) - h(1, 1) - h(0, 0);
-  return p;
+// P times a factor f, from M = H^t: P(i, j) in the comments is Horn's/[L]'s matrix.
+Sym4 horn_p(const Eigen::Matrix3d& m, double f = 1.0) {
+  const double h00 = m(0, 0), h01 = m(1, 0), h02 = m(2, 0);  // h(i, j) = H(i, j) = M(j, i)
+  const double h10 = m(0, 1), h11 = m(1, 1), h12 = m(2, 1);
+  const double h20 = m(0, 2), h21 = m(1, 2), h22 = m(2, 2);
+  return {f * (h00 + h11 + h22), f * (h12 - h21),      f * (h20 - h02), f * (h01 - h10),
+          f * (h00 - h11 - h22), f * (h01 + h10),      f * (h20 + h02), f * (h11 - h00 - h22),
+          f * (h12 + h21),       f * (h22 - h11 - h00)};
 }
 
-// The quartic path for P = horn_p(m); false where the general solver must take over.
-bool horn_eigenvector_by_quartic(const Eigen::Matrix4d& p, const CrossInvariants& invariants,
+// 2^-e for 2^e <= x < 2^(e+1), x positive and normal with 2^-e normal too; 1 otherwise.
+// Multiplying by a power of two is exact, so scaling by it changes no rounding.
+double inverse_power_of_two(double x) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  const auto biased = static_cast<int>(bits >> 52);  // sign bit 0 for x > 0
+  if (!(x > 0.0) || biased < 1 || biased > 2045) return 1.0;
+  const std::uint64_t inverse = static_cast<std::uint64_t>(2046 - biased) << 52;
+  double f = 1.0;
+  std::memcpy(&f, &inverse, sizeof f);
+  return f;
+}
+
+// The quartic path for P = horn_p(m); false where the general solver must take over. q comes
+// back unnormalised (rotation_from_quaternion() needs no unit length).
+bool horn_eigenvector_by_quartic(const Eigen::Matrix3d& m, const CrossInvariants& invariants,
                                  double upper, Eigen::Vector4d& q, double* eigen_gap) {
   // P has eigenvalues s1 + s2 + s3', s1 - s2 - s3', -s1 + s2 - s3', -s1 - s2 + s3' (s3' = sgn(det
   // M) s3), so with Newton's identities its characteristic polynomial is
   //     lambda^4 - 2 tm lambda^2 - 8 det M lambda + tm^2 - 4 gm        (cross_invariants()).
-  const auto [tm, gm, det] = invariants;
+  // Everything is scaled exactly by f = 2^-e, so that the largest eigenvalue lies in [0, 2]:
+  // the cofactors (cubic in P) and the squared residuals stay far from overflow and underflow
+  // whatever the units of the data.
+  const double f = inverse_power_of_two(upper);
+  const double f2 = f * f;
+  const double tm = invariants.tm * f2, gm = invariants.gm * f2 * f2, det = invariants.det * f2 * f;
   const double coefficients[4] = {0.0, -2.0 * tm, -8.0 * det, tm * tm - 4.0 * gm};
   double lambda1 = 0.0, lambda2 = 0.0;
-  if (!top_eigenpair_quartic(p, coefficients, upper * (1.0 + 8.0 * kEps), q, lambda1,
+  if (!top_eigenpair_quartic(horn_p(m, f), coefficients, upper * f * (1.0 + 8.0 * kEps), q, lambda1,
                              eigen_gap != nullptr ? &lambda2 : nullptr)) {
     return false;
   }
-  if (eigen_gap != nullptr) *eigen_gap = lambda1 - lambda2;
+  if (eigen_gap != nullptr) *eigen_gap = (lambda1 - lambda2) / f;
   return true;
 }
 
-Eigen::Quaterniond horn_quaternion(const Eigen::Matrix3d& m, const CrossInvariants& invariants,
-                                   double upper, double* eigen_gap) {
-  const Eigen::Matrix4d p = horn_p(m);
+// The rotation of the quaternion q = (w, x, y, z) (scalar part first) of any nonzero length:
+// the usual formula with 2 / |q|^2 in place of 2, so q needs no normalisation (no square root).
+GEORIENT_ALWAYS_INLINE Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& q) {
+  const double s = 2.0 / q.squaredNorm();
+  const double w = q(0), x = q(1), y = q(2), z = q(3);
+  const double xs = x * s, ys = y * s, zs = z * s;
+  const double wx = w * xs, wy = w * ys, wz = w * zs;
+  const double xx = x * xs, xy = x * ys, xz = x * zs;
+  const double yy = y * ys, yz = y * zs, zz = z * zs;
+  Eigen::Matrix3d r;
+  r << 1.0 - (yy + zz), xy - wz, xz + wy,  //
+      xy + wz, 1.0 - (xx + zz), yz - wx,   //
+      xz - wy, yz + wx, 1.0 - (xx + yy);
+  return r;
+}
+
+// Horn's rotation for M: the quartic path, or the general symmetric eigen-solver where that
+// path declines.
+Eigen::Matrix3d horn_rotation(const Eigen::Matrix3d& m, const CrossInvariants& invariants,
+                              double upper, double* eigen_gap) {
   Eigen::Vector4d q;
-  if (!horn_eigenvector_by_quartic(p, invariants, upper, q, eigen_gap)) {
+  if (!horn_eigenvector_by_quartic(m, invariants, upper, q, eigen_gap)) {
     // Not a simple root, or the iteration did not settle: the general solver.
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(p);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(horn_p(m).matrix());
     q = eig.eigenvectors().col(3);  // largest eigenvalue
     if (eigen_gap != nullptr) *eigen_gap = eig.eigenvalues()(3) - eig.eigenvalues()(2);
   }
-  return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
+  return rotation_from_quaternion(q);
 }
 
 // [M] eq. 23: R_a = M (P'P'^t)^{-1}, solved as Sp R_a^t = M^t with a Cholesky (LDL^t) of the
@@ -704,8 +782,7 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
     case Method::kHornQuaternion: {
       const double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
       double gap = 0.0;
-      r = horn_quaternion(cross, invariants, upper, options.diagnostics ? &gap : nullptr)
-              .toRotationMatrix();
+      r = horn_rotation(cross, invariants, upper, options.diagnostics ? &gap : nullptr);
       if (options.diagnostics) e.diagnostics.eigen_gap = gap / (2.0 * prep.svd.singularValues()(0));
       break;
     }
@@ -770,7 +847,8 @@ Estimate solve_impl(Method method, const PointMoments& m, const NormalPairs* nor
       !std::isfinite(s)) {
     return failure(method, Status::kNonFiniteInput, "the solution overflowed", d);
   }
-  const bool reflection = r.determinant() < 0.0;
+  // Only an O(3) method can return det R = -1 (the SO(3) ones build a rotation by construction).
+  const bool reflection = method_group(method) == Group::kO3 && r.determinant() < 0.0;
   if (reflection) {
     e.status = Status::kReflection;
     e.reason =
@@ -821,10 +899,10 @@ namespace detail {
 
 std::optional<Eigen::Vector4d> horn_quaternion_by_quartic(const Eigen::Matrix3d& m, double upper) {
   Eigen::Vector4d q;
-  if (!horn_eigenvector_by_quartic(horn_p(m), cross_invariants(m), upper, q, nullptr)) {
+  if (!horn_eigenvector_by_quartic(m, cross_invariants(m), upper, q, nullptr)) {
     return std::nullopt;
   }
-  return q;
+  return q / std::sqrt(q.squaredNorm());
 }
 
 }  // namespace detail
