@@ -328,7 +328,7 @@ ScatterBounds scatter_bounds(const Eigen::Matrix3d& s) {
 struct CrossInvariants {
   double tm, gm, det;
 };
-CrossInvariants cross_invariants(const Eigen::Matrix3d& c) {
+GEORIENT_ALWAYS_INLINE CrossInvariants cross_invariants(const Eigen::Matrix3d& c) {
   const Eigen::Vector3d c0 = c.col(1).cross(c.col(2)), c1 = c.col(2).cross(c.col(0)),
                         c2 = c.col(0).cross(c.col(1));  // the columns of cof M
   return {c.squaredNorm(), c0.squaredNorm() + c1.squaredNorm() + c2.squaredNorm(),
@@ -627,8 +627,9 @@ GEORIENT_ALWAYS_INLINE Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vec
 
 // Horn's rotation for M: the quartic path, or the general symmetric eigen-solver where that
 // path declines.
-Eigen::Matrix3d horn_rotation(const Eigen::Matrix3d& m, const CrossInvariants& invariants,
-                              double upper, double* eigen_gap) {
+GEORIENT_ALWAYS_INLINE Eigen::Matrix3d horn_rotation(const Eigen::Matrix3d& m,
+                                                     const CrossInvariants& invariants,
+                                                     double upper, double* eigen_gap) {
   Eigen::Vector4d q;
   if (!horn_eigenvector_by_quartic(m, invariants, upper, q, eigen_gap)) {
     // Not a simple root, or the iteration did not settle: the general solver.
