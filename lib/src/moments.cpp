@@ -295,10 +295,13 @@ struct Avx512Sums {
       const __mmask8 mp = static_cast<__mmask8>((1u << (stop - i)) - 1);  // lanes of real points
       const double* a = p + 3 * i;
       const double* b = q + 3 * i;
-      transpose8(_mm512_maskz_loadu_pd(m0, a), _mm512_maskz_loadu_pd(m1, a + 8),
-                 _mm512_maskz_loadu_pd(m2, a + 16), ix, x, y, z);
-      transpose8(_mm512_maskz_loadu_pd(m0, b), _mm512_maskz_loadu_pd(m1, b + 8),
-                 _mm512_maskz_loadu_pd(m2, b + 16), ix, u, v, w);
+      // A vector with no coordinate left is loaded (mask 0: nothing read) from the step's start,
+      // so no pointer past the end of the array is formed.
+      const Eigen::Index o1 = m1 != 0 ? 8 : 0, o2 = m2 != 0 ? 16 : 0;
+      transpose8(_mm512_maskz_loadu_pd(m0, a), _mm512_maskz_loadu_pd(m1, a + o1),
+                 _mm512_maskz_loadu_pd(m2, a + o2), ix, x, y, z);
+      transpose8(_mm512_maskz_loadu_pd(m0, b), _mm512_maskz_loadu_pd(m1, b + o1),
+                 _mm512_maskz_loadu_pd(m2, b + o2), ix, u, v, w);
       local.add(_mm512_maskz_sub_pd(mp, x, P.x), _mm512_maskz_sub_pd(mp, y, P.y),
                 _mm512_maskz_sub_pd(mp, z, P.z), _mm512_maskz_sub_pd(mp, u, Q.x),
                 _mm512_maskz_sub_pd(mp, v, Q.y), _mm512_maskz_sub_pd(mp, w, Q.z));

@@ -54,8 +54,9 @@ enum class Method {
                           ///< eig(H H^T), corrected planar formula of [L]. SO(3).
   kHornQuaternion,        ///< [L] §2.3: Horn unit quaternion, top eigenvector of P (Newton's
                           ///< method on its characteristic quartic, as Horn 1987 §4 suggests,
-                          ///< then the adjugate; a general eigen-solver where that would be
-                          ///< less accurate). SO(3).
+                          ///< then the adjugate of P - lambda I with one step of inverse
+                          ///< iteration; a general eigen-solver where that would be less
+                          ///< accurate). SO(3).
   kWalkerDualQuaternion,  ///< [L] §2.4, eq. 3: Walker-Shao-Volz dual quaternion. SO(3).
   kAffine,                ///< [M] §6.1: eq. 23 and translation eq. 4. GL(3).
   kAffineProjectedO3,     ///< [M] §6.2: eq. 23 projected onto O(3) by eq. 21 (eigen form). O(3).
@@ -205,9 +206,10 @@ namespace detail {
 /// The fast path of kHornQuaternion, for tests: the unit eigenvector (scalar part first) of the
 /// largest eigenvalue of Horn's 4x4 matrix built from M, by Newton's method on its characteristic
 /// quartic from `upper` (>= that eigenvalue, e.g. sqrt(tr Sp tr Sq)) and the adjugate of P -
-/// lambda I. std::nullopt where solve() hands over to the general eigen-solver: the eigenvalue is
-/// not simple, the iteration did not settle, or the vector would be less accurate than a
-/// backward-stable solver's.
+/// lambda I applied to one of its own columns (a step of inverse iteration). std::nullopt where
+/// solve() hands over to the general eigen-solver: the eigenvalue is not simple (or its relative
+/// gap is below ~2e-6), the iteration did not settle, or the vector would be less accurate than
+/// a backward-stable solver's. Exactly invariant under scaling M and `upper` by a power of two.
 std::optional<Eigen::Vector4d> horn_quaternion_by_quartic(const Eigen::Matrix3d& m, double upper);
 
 }  // namespace detail
