@@ -25,13 +25,13 @@
 //
 // Speed: with unit weights on x86-64 the loop is picked at run time by CPU check (the build itself
 // stays portable; detail::MomentsKernel). With AVX-512F it runs eight points per step, transposed
-// to x, y, z in 8-wide registers: at N = 1e6 about 2.4 - 2.7 ms, 1.15 - 1.3x a plain read of the
-// arrays (2-core Emerald Rapids Xeon, idle to lightly loaded; the AVX2 loop takes 4.0 - 4.5 ms
-// there), so close to memory bound; in cache about 2 ns per point (N = 1000: 2.1 us against
-// 3.1 us for the AVX2 loop). Below 96 points (where its fixed cost, ~160 ns, dominates) and for
-// arrays with an outer stride other than 3 the AVX2 + FMA loop runs instead: one point per step
-// in 4-wide registers, about 7 cycles per point, bound by its shuffles and multiply-adds, not by
-// memory; up to 256 points (one block) it finalises the sums in its registers (~70 ns at N = 4).
+// to x, y, z in 8-wide registers: at N = 1e6 about 2.3 - 2.7 ms, 1.1 - 1.2x a plain read of the
+// arrays on the 2-vCPU Xeon of docs/PERFORMANCE.md (idle; the AVX2 loop takes 4 - 7 ms there), so
+// close to memory bound; in cache about 1.7 ns per point (N = 1000: 1.8 us against 2.6 us for the
+// AVX2 loop). Below 96 points (where its fixed cost, ~160 ns, dominates) and for arrays with an
+// outer stride other than 3 the AVX2 + FMA loop runs instead: one point per step in 4-wide
+// registers, about 7 cycles per point, bound by its shuffles and multiply-adds, not by memory; up
+// to 256 points (one block) it finalises the sums in its registers (~40 ns in all at N = 4).
 // Without either, a portable two-lane loop is used. All give the same sums to rounding
 // (closed_form_bench moments_kernel/KERNEL/N compares them).
 #pragma once
