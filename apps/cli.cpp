@@ -33,4 +33,33 @@ std::vector<std::string> split_ids(const std::vector<std::string>& args) {
   return ids;
 }
 
+namespace {
+std::vector<std::string>& command_line_args() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
+
+void remember_command_line(int argc, const char* const* argv) {
+  command_line_args().assign(argv, argv + argc);
+}
+
+std::string quoted_command_line() {
+  std::string out;
+  for (const std::string& a : command_line_args()) {
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                         "0123456789_./,:=+@%-") == std::string::npos;
+    if (!out.empty()) out += ' ';
+    if (plain) {
+      out += a;
+      continue;
+    }
+    out += '\'';
+    for (char c : a) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    out += '\'';
+  }
+  return out;
+}
+
 }  // namespace georient::cli

@@ -36,6 +36,10 @@ Runner add_icp_command(CLI::App& app);
 std::string method_list();
 /// parse_frame, with its error turned into a UsageError naming the option.
 Frame frame_option(const std::string& spec, const char* option);
+/// The program's arguments, kept by main() for the reports; quoted_command_line() joins them
+/// with POSIX shell quoting (an argument with anything but [A-Za-z0-9_./,:=+@%-] goes in '...').
+void remember_command_line(int argc, const char* const* argv);
+std::string quoted_command_line();
 /// Ids from repeated and comma-separated arguments, empty ones dropped.
 std::vector<std::string> split_ids(const std::vector<std::string>& args);
 

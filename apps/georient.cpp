@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   runners["apply"] = add_apply_command(app);
   runners["batch"] = add_batch_command(app);
   runners["icp"] = add_icp_command(app);
+  remember_command_line(argc, argv);  // for the reports' header
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

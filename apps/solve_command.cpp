@@ -21,6 +21,7 @@ struct SolveArgs {
   bool refine = false, snoop = false, loo = false;
   double robust = 0.0, sigma = 0.0, alpha = 0.001;
   std::string loss = "squared";
+  std::string units;
 };
 
 void add_options(CLI::App& app, SolveArgs& a) {
@@ -67,6 +68,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
   s->add_option("--alpha", a.alpha, "Significance of each w-test (default 0.001: |w| > 3.29)");
   s->add_option("--sigma", a.sigma,
                 "A-priori sigma (m) of control points whose file has no sigma columns");
+  s->add_option("--units", a.units,
+                "Unit of a local control frame: m, ft or usft (reports say \"units\" without it; "
+                "Earth-tied frames are in metres)");
 }
 
 int run(const SolveArgs& a) {
@@ -107,6 +111,16 @@ int run(const SolveArgs& a) {
     throw UsageError("--weights: unknown value '" + a.weights + "' (unit, sigma)");
   }
   q.check_ids = split_ids(a.check);
+  q.command_line = quoted_command_line();
+  if (!a.units.empty()) {
+    const auto unit = length_unit_from_name(a.units);
+    if (!unit) throw UsageError("--units: unknown unit '" + a.units + "' (m, ft, usft)");
+    if (*unit != LengthUnit::kMetre && q.control_frame.kind != FrameKind::kLocal) {
+      throw UsageError("--units " + a.units + ": the control frame '" + a.control_frame +
+                       "' is Earth-tied, in metres; --units is for a local control frame");
+    }
+    q.local_unit = *unit;
+  }
   AdjustmentRequest& adj = q.adjustment;
   adj.refine = a.refine;
   adj.snoop = a.snoop;
@@ -154,7 +168,6 @@ int run(const SolveArgs& a) {
 
   const SolveReport report = run_solve(q);
   // Render everything before writing anything, so a failure leaves no partial set of outputs.
-  const std::string text = format_text_report(report);
   const std::string json = a.json_out.empty() ? std::string() : format_json_report(report);
   std::string transform_json;
   if (report.ok() && !a.transform_out.empty()) {
@@ -166,8 +179,10 @@ int run(const SolveArgs& a) {
   if (!a.geojson_out.empty()) outputs.emplace_back(a.geojson_out, geojson(report));
   if (!a.json_out.empty()) outputs.emplace_back(a.json_out, json);
   if (!transform_json.empty()) outputs.emplace_back(a.transform_out, transform_json);
-  write_files_atomically(outputs);  // all or none
-  if (!a.quiet) std::cout << text;
+  write_files_atomically(outputs);                     // all or none
+  if (!a.quiet) write_text_report(std::cout, report);  // streamed: no copy of a huge table
+  for (const std::string& w : report.warnings)
+    std::cerr << "georient solve: WARNING: " << w << '\n';
   if (!report.ok()) {
     std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
               << (report.estimate.ok() ? report.adjustment_error

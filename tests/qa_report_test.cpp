@@ -11,22 +11,26 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <iterator>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "georient/atomic_file.hpp"
 #include "georient/coordinate_file.hpp"
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
+#include "georient/version.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient {
@@ -706,7 +710,7 @@ TEST(QaReport, AdjustmentResultsAppearWhenPresent) {
   EXPECT_NE(text.find(buf), std::string::npos) << "sigma0 " << buf;
   std::snprintf(buf, sizeof buf, "%.3f", st.scale_sd_ppm);
   EXPECT_NE(text.find(buf), std::string::npos) << "scale sd " << buf;
-  EXPECT_NE(text.find("Least-squares adjustment"), std::string::npos);
+  EXPECT_NE(text.find("Final least-squares adjustment"), std::string::npos);
   // The rejected point: its own symbol on the map, flagged in the GeoJSON.
   const auto g7 = std::find_if(r.points.begin(), r.points.end(),
                                [](const PointResidual& p) { return p.id == "GCP07"; });
@@ -741,6 +745,395 @@ TEST(QaReport, WritesSampleOutputsOnRequest) {
     std::ifstream in(path, std::ios::binary);
     const std::string back((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_EQ(back, content) << path;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Issue 14: the reports tell one story. Each adjusted variant of the sample job (README: GCP07 is
+// the planted blunder), through every rendering.
+
+struct Variant {
+  const char* name;
+  std::function<void(AdjustmentRequest&)> set;
+  bool rejects;  // GCP07 is removed (snooping, RANSAC)
+};
+
+std::vector<Variant> adjusted_variants() {
+  return {{"snoop", [](AdjustmentRequest& a) { a.snoop = true; }, true},
+          {"refine", [](AdjustmentRequest& a) { a.refine = true; }, false},
+          {"robust 0.1", [](AdjustmentRequest& a) { a.ransac_threshold_m = 0.1; }, true},
+          {"loss huber:0.05",
+           [](AdjustmentRequest& a) {
+             a.loss.type = LossType::kHuber;
+             a.loss.scale_m = 0.05;
+             a.refine = true;
+           },
+           false}};
+}
+
+SolveReport adjusted_report(const Variant& v) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  v.set(q.adjustment);
+  return run_solve(q);
+}
+
+// The first number after `key` at or after `from` in `text` (std::string::npos: absent).
+double number_after(const std::string& text, const std::string& key, std::size_t from = 0) {
+  const std::size_t at = text.find(key, from);
+  if (at == std::string::npos) return NAN;
+  return std::stod(text.substr(at + key.size()));
+}
+
+std::size_t line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  return at == std::string::npos
+             ? std::string::npos
+             : static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+TEST(QaReport, TheTransformShownFirstIsTheFinalOneInEveryRendering) {
+  for (const Variant& v : adjusted_variants()) {
+    SCOPED_TRACE(v.name);
+    const SolveReport r = adjusted_report(v);
+    ASSERT_TRUE(r.ok()) << r.adjustment_error;
+    ASSERT_TRUE(r.refinement.has_value());
+    const SimilarityTransform fin = r.final_similarity();
+    const SimilarityTransform& cf = r.estimate.similarity;
+    // The two differ (else the test below could not tell them apart): in the scale's 12 printed
+    // decimals and by more than a millimetre in translation.
+    ASSERT_GT(std::abs(fin.scale - cf.scale), 1e-9);
+    ASSERT_GT((fin.translation - cf.translation).norm(), 1e-3);
+
+    // JSON: `transform` is the final one, and reproduces every point's fitted coordinates.
+    const nlohmann::json j = nlohmann::json::parse(format_json_report(r));
+    EXPECT_EQ(j.at("georient_report"), 2);
+    const nlohmann::json& t = j.at("transform");
+    EXPECT_EQ(t.at("estimated_by"), "adjustment");
+    EXPECT_EQ(t.at("scale").get<double>(), fin.scale);
+    Eigen::Matrix3d rot;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) rot(a, b) = t.at("rotation")[a][b].get<double>();
+    Eigen::Vector3d tr(t.at("translation")[0].get<double>(), t.at("translation")[1].get<double>(),
+                       t.at("translation")[2].get<double>());
+    for (const auto& p : j.at("points")) {
+      const Eigen::Vector3d m(p.at("model")[0].get<double>(), p.at("model")[1].get<double>(),
+                              p.at("model")[2].get<double>());
+      const Eigen::Vector3d fitted(p.at("fitted_fit_frame")[0].get<double>(),
+                                   p.at("fitted_fit_frame")[1].get<double>(),
+                                   p.at("fitted_fit_frame")[2].get<double>());
+      EXPECT_LT((t.at("scale").get<double>() * rot * m + tr - fitted).norm(), 1e-9) << p.at("id");
+    }
+    // ... and equals the transform file's.
+    const TransformFile tf = make_transform_file(r);
+    EXPECT_EQ(tf.similarity.scale, fin.scale);
+    EXPECT_EQ(tf.similarity.translation, fin.translation);
+    // The closed form is the initial estimate, with its point set.
+    const nlohmann::json& ie = j.at("initial_estimate");
+    EXPECT_EQ(ie.at("transform").at("scale").get<double>(), cf.scale);
+    EXPECT_EQ(ie.at("num_points"), 12);
+    EXPECT_EQ(ie.at("rejected_later").size(), v.rejects ? 1u : 0u);
+
+    // Text: the block titled "Transform" carries the final scale, the initial estimate follows.
+    const std::string text = format_text_report(r);
+    const std::size_t tb = text.find("\nTransform ");
+    const std::size_t ib = text.find("\nInitial estimate ");
+    ASSERT_NE(tb, std::string::npos);
+    ASSERT_NE(ib, std::string::npos);
+    EXPECT_LT(tb, ib);
+    EXPECT_NEAR(number_after(text, "scale ", tb), fin.scale, 1e-11);
+    EXPECT_NEAR(number_after(text, "scale ", ib), cf.scale, 1e-11);
+    EXPECT_NEAR(number_after(text, "translation ", tb), fin.translation(0), 6e-5);
+    EXPECT_NEAR(number_after(text, "translation ", ib), cf.translation(0), 6e-5);
+    EXPECT_NE(text.find("all 12 control points", ib), std::string::npos);
+
+    // HTML: the first scale on the page is the final one; the initial estimate is labelled.
+    const auto html = parse_xml(html_report(r));
+    const std::string page = html->all_text();
+    const std::size_t first_scale = page.find("scale s");
+    ASSERT_NE(first_scale, std::string::npos);
+    EXPECT_NEAR(number_after(page, "scale s", first_scale), fin.scale, 1e-11);
+    const std::size_t init = page.find("Initial estimate");
+    ASSERT_NE(init, std::string::npos);
+    EXPECT_GT(init, first_scale);
+    EXPECT_NEAR(number_after(page, "scale s", init), cf.scale, 1e-11);
+
+    // GeoJSON: the refined method, not the bare closed form.
+    const nlohmann::json g = nlohmann::json::parse(geojson(r));
+    EXPECT_EQ(g.at("georient").at("method"), "arun_svd+refined");
+    EXPECT_EQ(g.at("georient").at("rejected").size(), v.rejects ? 1u : 0u);
+  }
+}
+
+TEST(QaReport, EveryLineDescribesTheFinalAdjustment) {
+  for (const Variant& v : adjusted_variants()) {
+    SCOPED_TRACE(v.name);
+    const SolveReport r = adjusted_report(v);
+    ASSERT_TRUE(r.ok()) << r.adjustment_error;
+    const int fitted = v.rejects ? 11 : 12;
+    ASSERT_EQ(r.fitted_count(), fitted);
+    const std::string text = format_text_report(r);
+    const nlohmann::json j = nlohmann::json::parse(format_json_report(r));
+    const std::string page = parse_xml(html_report(r))->all_text();
+
+    // The diagnostics count the points of the final fit.
+    EXPECT_EQ(j.at("diagnostics").at("num_points"), fitted);
+    EXPECT_EQ(r.diagnostics().num_points, fitted);
+    EXPECT_NE(text.find(v.rejects ? "\nDiagnostics (the 11 points of the final fit)\n"
+                                  : "\nDiagnostics (12 points)\n"),
+              std::string::npos);
+    EXPECT_NE(page.find("Geometry of the " + std::to_string(fitted) + " points"),
+              std::string::npos);
+    // The sample has sigma columns: the adjustment weighted by them, and every rendering says so.
+    EXPECT_EQ(j.at("weighting"), "covariance");
+    EXPECT_NE(text.find("  weights  a-priori covariances from the control file's sigmas"),
+              std::string::npos);
+    EXPECT_EQ(text.find("weights unit"), std::string::npos);
+    EXPECT_NE(page.find("weights of the final fita-priori covariances"), std::string::npos);
+
+    // The w-test line: on the fitted points, after what was removed before it.
+    const std::size_t w = line_of(text, "  w-test on the " + std::to_string(fitted) + " points");
+    ASSERT_NE(w, std::string::npos);
+    const std::size_t blunder =
+        page.find("on the " + std::to_string(fitted) + " points of the final fit: ");
+    ASSERT_NE(blunder, std::string::npos);
+    if (v.rejects) {
+      // What happened before (the removal) is printed before the w-test of the final fit.
+      const std::size_t removed =
+          std::min(line_of(text, "removal 1: GCP07"), line_of(text, "rejected: GCP07"));
+      ASSERT_NE(removed, std::string::npos);
+      EXPECT_LT(removed, w);
+      EXPECT_NE(text.find("no point rejected (after removing GCP07)"), std::string::npos);
+      EXPECT_NE(text.find("12 control (11 in the final fit; rejected: GCP07), 3 check"),
+                std::string::npos);
+      EXPECT_NE(page.find("rejects no point (after removing GCP07)", blunder), std::string::npos);
+      EXPECT_NE(page.find("before the final adjustment"), std::string::npos);
+      EXPECT_EQ(j.at("points").size(), 15u);
+    } else {
+      // No removal: the w-test names the points it rejects, and says they are still in the fit.
+      EXPECT_NE(text.find("rejects GCP07"), std::string::npos);
+      EXPECT_NE(text.find("still in the fit"), std::string::npos);
+      EXPECT_NE(page.find("rejects GCP07", blunder), std::string::npos);
+      EXPECT_EQ(text.find("rejected: "), std::string::npos);
+    }
+  }
+}
+
+TEST(QaReport, RejectedPointsAreDistinctInEveryChartAndDoNotSetTheExaggeration) {
+  Variant snoop = adjusted_variants()[0];
+  const SolveReport r = adjusted_report(snoop);
+  ASSERT_TRUE(r.ok());
+  const std::vector<Eigen::Vector2d> xy = enu_positions(r);
+  const MapReading m = read_map(residual_map_svg(r), r, xy);
+  ASSERT_TRUE(std::isfinite(m.k) && std::isfinite(m.factor));
+  // The exaggeration: the longest arrow of the points IN the fit is 12-19 % of the block.
+  Eigen::Vector2d lo = xy[0], hi = xy[0];
+  for (const auto& p : xy) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double extent = (hi - lo).maxCoeff();
+  double longest_fit = 0.0;
+  for (const PointResidual& p : r.points) {
+    if (!p.check && !p.rejected) longest_fit = std::max(longest_fit, p.horizontal());
+  }
+  const double share = m.factor * longest_fit / extent;
+  EXPECT_GT(share, 0.12);
+  EXPECT_LT(share, 0.19);
+  // GCP07's arrow at that factor would be longer than the block's third: drawn cut and dashed,
+  // with its true length printed at the tip.
+  const auto g7 = find_all(*m.root, [](const Node& n) {
+    return n.name == "line" && n.has_class("arrow") && n.attr("data-id") == "GCP07";
+  });
+  ASSERT_EQ(g7.size(), 1u);
+  EXPECT_TRUE(g7[0]->has_class("rejected"));
+  EXPECT_TRUE(g7[0]->has_class("clipped"));
+  EXPECT_FALSE(g7[0]->attr("stroke-dasharray").empty());
+  const double len_px =
+      std::hypot(num(*g7[0], "x2") - num(*g7[0], "x1"), num(*g7[0], "y2") - num(*g7[0], "y1"));
+  EXPECT_NEAR(len_px, 0.3 * extent * m.k, 0.05);
+  const auto cut = find_all(*m.root, [](const Node& n) {
+    return n.name == "text" && n.has_class("cut-label") && n.attr("data-id") == "GCP07";
+  });
+  ASSERT_EQ(cut.size(), 1u);
+  const auto gp = std::find_if(r.points.begin(), r.points.end(),
+                               [](const PointResidual& p) { return p.id == "GCP07"; });
+  EXPECT_NEAR(std::stod(cut[0]->all_text()), gp->horizontal(), 0.0005);
+  // The other arrows are exact at the factor (no point in the fit is cut).
+  for (const Node* a : by_class(*m.root, "line", "arrow")) {
+    EXPECT_EQ(a->has_class("clipped"), a->attr("data-id") == "GCP07") << a->attr("data-id");
+  }
+
+  // The vertical chart (in the HTML page): the rejected bar is grey and dashed, with a legend.
+  const auto html = parse_xml(html_report(r));
+  const auto charts = by_class(*html, "svg", "vertical-chart");
+  ASSERT_EQ(charts.size(), 1u);
+  const auto bars = by_class(*charts[0], "rect", "bar");
+  ASSERT_EQ(bars.size(), r.points.size());
+  std::set<std::string> fit_fills;
+  for (const Node* b : bars) {
+    if (b->attr("data-id") == "GCP07") {
+      EXPECT_TRUE(b->has_class("rejected"));
+      EXPECT_FALSE(b->attr("stroke-dasharray").empty());
+    } else {
+      EXPECT_FALSE(b->has_class("rejected")) << b->attr("data-id");
+      if (b->has_class("control")) fit_fills.insert(b->attr("fill"));
+    }
+  }
+  ASSERT_EQ(fit_fills.size(), 1u);
+  for (const Node* b : bars) {
+    if (b->attr("data-id") == "GCP07") EXPECT_NE(b->attr("fill"), *fit_fills.begin());
+  }
+  EXPECT_EQ(by_class(*charts[0], "g", "legend-rejected").size(), 1u);
+  EXPECT_EQ(by_class(*charts[0], "g", "legend-control").size(), 1u);
+  // Without rejections there is no rejected legend (it would describe nothing).
+  const auto plain = parse_xml(html_report(sample_report()));
+  EXPECT_EQ(by_class(*by_class(*plain, "svg", "vertical-chart")[0], "g", "legend-rejected").size(),
+            0u);
+}
+
+TEST(QaReport, HtmlSaysWhenWhatVersionWhichCommandAndWhichFrame) {
+  SolveRequest q = sample_request("control_utm32n.csv", Frame::utm(32, true));
+  q.command_line = "georient solve 'my model.csv' c.csv --check 'CP1,<CP2>'";
+  const SolveReport r = run_solve(q);
+  ASSERT_TRUE(r.ok());
+  const auto html = parse_xml(html_report(r));
+  const auto created = find_all(*html, [](const Node& n) { return n.name == "time"; });
+  ASSERT_EQ(created.size(), 1u);
+  const std::string when = created[0]->attr("datetime");
+  ASSERT_TRUE(std::regex_match(when, std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)"))) << when;
+  // It is now (within a minute), in UTC.
+  std::tm tm{};
+  ASSERT_NE(strptime(when.c_str(), "%Y-%m-%dT%H:%M:%SZ", &tm), nullptr);
+  EXPECT_LT(std::abs(std::difftime(timegm(&tm), std::time(nullptr))), 60.0);
+  const std::string page = html->all_text();
+  EXPECT_NE(page.find("georient " GEORIENT_VERSION), std::string::npos);
+  const auto cmd = by_class(*html, "code", "command-line");
+  ASSERT_EQ(cmd.size(), 1u);
+  EXPECT_EQ(cmd[0]->all_text(), q.command_line);  // escaped in the file, the same when read
+  EXPECT_NE(page.find("UTM zone 32N on WGS84"), std::string::npos);
+  // Other frames in words.
+  const SolveReport g = sample_report();
+  EXPECT_NE(parse_xml(html_report(g))
+                ->all_text()
+                .find("WGS84 geodetic latitude, longitude (degrees), ellipsoidal height"),
+            std::string::npos);
+}
+
+// A local control file in `unit`: the sample's control points in their ENU fit frame, scaled.
+std::string write_local_control(const std::string& name, double metres_per_unit) {
+  const SolveReport& r = sample_report();
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream out(path);
+  out << "id,x,y,z\n";
+  out.precision(17);
+  for (const PointResidual& p : r.points) {
+    out << p.id << ',' << p.control(0) / metres_per_unit << ',' << p.control(1) / metres_per_unit
+        << ',' << p.control(2) / metres_per_unit << '\n';
+  }
+  return path;
+}
+
+TEST(QaReport, ALocalFrameInFeetIsReportedInFeetAndAnUnknownUnitAsUnits) {
+  for (const auto& [unit, name, per] : {std::tuple<LengthUnit, const char*, double>{
+                                            LengthUnit::kUsSurveyFoot, "usft", 1200.0 / 3937.0},
+                                        {LengthUnit::kFoot, "ft", 0.3048},
+                                        {LengthUnit::kUnknown, "units", 0.3048}}) {
+    SCOPED_TRACE(name);
+    SolveRequest q;
+    q.model_path = kDir + "/model.csv";
+    q.control_path = write_local_control(std::string("local_") + name + ".csv", per);
+    q.check_ids = {"CP1", "CP2", "CP3"};
+    q.local_unit = unit;
+    const SolveReport r = run_solve(q);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.unit, unit);
+    const std::string u = name;
+    const std::string text = format_text_report(r);
+    // No length in metres anywhere: no "(m)", no number followed by " m".
+    const std::regex metres(R"((\(m\)|[0-9] m\b|, m\)))");
+    EXPECT_FALSE(std::regex_search(text, metres)) << text;
+    EXPECT_NE(text.find("RMS (" + u + ")"), std::string::npos);
+    EXPECT_NE(text.find(" " + u + " (control)"), std::string::npos);
+    const nlohmann::json j = nlohmann::json::parse(format_json_report(r));
+    EXPECT_EQ(j.at("unit"), u);
+    const std::string html = html_report(r);
+    const std::string page = parse_xml(html)->all_text();
+    EXPECT_FALSE(std::regex_search(page, metres));
+    EXPECT_NE(page.find("horizontal (" + u + ")"), std::string::npos);
+    const auto svg = parse_xml(residual_map_svg(r));
+    const std::string map_text = svg->all_text();
+    EXPECT_FALSE(std::regex_search(map_text, metres)) << map_text;
+    EXPECT_NE(map_text.find("x (" + u + ")"), std::string::npos);
+    // The vertical chart in the unit itself (mm is for metres only).
+    EXPECT_NE(page.find("dz (" + u + ")"), std::string::npos);
+  }
+  // Earth-tied control is in metres: another unit is an error.
+  SolveRequest bad = sample_request("control_geodetic.csv", Frame::geodetic());
+  bad.local_unit = LengthUnit::kFoot;
+  EXPECT_THROW(run_solve(bad), Error);
+  bad.local_unit = LengthUnit::kMetre;
+  EXPECT_NO_THROW(run_solve(bad));
+}
+
+TEST(QaReport, SigmasInTheWrongUnitAreWarnedAbout) {
+  // The sample's control sigmas written 1000 times too large (mm given as m): sigma0 ~ 0.004.
+  const std::string path = ::testing::TempDir() + "control_sigma_mm.csv";
+  {
+    std::ifstream in(kDir + "/control_geodetic.csv");
+    std::ofstream out(path);
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || line.rfind("id,", 0) == 0) {
+        out << line << '\n';
+        continue;
+      }
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      ASSERT_EQ(f.size(), 7u) << line;
+      for (int k = 4; k < 7; ++k) f[k] = std::to_string(std::stod(f[k]) * 1000.0);
+      for (std::size_t k = 0; k < f.size(); ++k) out << (k ? "," : "") << f[k];
+      out << '\n';
+    }
+  }
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.control_path = path;
+  q.adjustment.refine = true;
+  const SolveReport r = run_solve(q);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r.refinement && r.refinement->statistics);
+  ASSERT_LT(r.refinement->statistics->sigma0, 0.05);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("sigmas may be in the wrong unit (mm vs m?)"), std::string::npos);
+  EXPECT_NE(format_text_report(r).find("WARNING  sigma0"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(format_json_report(r)).at("warnings").size(), 1u);
+  EXPECT_NE(parse_xml(html_report(r))->all_text().find("wrong unit (mm vs m?)"), std::string::npos);
+  // The right sigmas: sigma0 near 1, no warning.
+  SolveRequest ok = sample_request("control_geodetic.csv", Frame::geodetic());
+  ok.adjustment.snoop = true;
+  const SolveReport good = run_solve(ok);
+  ASSERT_TRUE(good.ok());
+  EXPECT_GT(good.refinement->statistics->sigma0, 0.05);
+  EXPECT_LT(good.refinement->statistics->sigma0, 20.0);
+  EXPECT_TRUE(good.warnings.empty());
+}
+
+TEST(QaReport, StreamedJsonIsByteIdenticalToTheTreeDump) {
+  // write_json_report streams record by record; nlohmann's dump of the same document must give
+  // exactly the same bytes (the format of "georient_report" 1 and 2: dump(2), sorted keys).
+  std::vector<SolveReport> reports = {sample_report()};
+  for (const Variant& v : adjusted_variants()) reports.push_back(adjusted_report(v));
+  SolveRequest few = sample_request("control_geodetic.csv", Frame::geodetic());
+  few.check_ids = {
+      "GCP01", "GCP02", "GCP03", "GCP04", "GCP05", "GCP06", "GCP07",
+      "GCP08", "GCP09", "GCP10", "CP1",   "CP2",   "CP3"};  // 2 control points: unusable
+  reports.push_back(run_solve(few));
+  ASSERT_FALSE(reports.back().ok());
+  for (const SolveReport& r : reports) {
+    std::ostringstream streamed;
+    write_json_report(streamed, r);
+    const nlohmann::json tree = nlohmann::json::parse(streamed.str());
+    EXPECT_EQ(streamed.str(), tree.dump(2) + "\n");
+    EXPECT_EQ(streamed.str(), format_json_report(r));
+    std::ostringstream text;
+    write_text_report(text, r);
+    EXPECT_EQ(text.str(), format_text_report(r));
   }
 }
 

@@ -224,7 +224,7 @@ JobResult result_from_report(const SolveReport& report) {
   JobResult r;
   r.state = report.ok() ? JobState::kSolved : JobState::kUndetermined;
   r.status = status_name(report.estimate.status);
-  r.points = static_cast<int>(report.estimate.diagnostics.num_points);
+  r.points = static_cast<int>(report.diagnostics().num_points);  // the final fit's
   r.check_points = static_cast<int>(report.request.check_ids.size());
   if (report.ok()) {
     r.rms_3d = report.control_summary.rms_3d;
@@ -432,7 +432,9 @@ JobResult job_result_from_json_report(const std::string& json_text,
   using nlohmann::json;
   try {
     const json j = json::parse(json_text);
-    if (j.value("georient_report", 0) != 1) throw Error("not a georient report");
+    // Version 2 changed the meaning of `transform` (the final one), not the keys read here.
+    const int version = j.value("georient_report", 0);
+    if (version != 1 && version != 2) throw Error("not a georient report");
     JobResult r;
     const bool usable = j.at("usable").get<bool>();
     r.state = usable ? JobState::kSolved : JobState::kUndetermined;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -15,6 +16,7 @@
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
 #include "georient/helmert.hpp"
+#include "georient/version.hpp"
 
 namespace georient {
 namespace {
@@ -95,8 +97,10 @@ std::vector<double> multiples_in(double lo, double hi, double step) {
   return out;
 }
 
-/// A length with a unit that reads well: "500 m", "2 km", "5 cm", "2 mm".
-std::string length_label(double metres) {
+/// A length with a unit that reads well: "500 m", "2 km", "5 cm", "2 mm"; in another unit the
+/// number and the unit's name ("20 ft", "0.05 units").
+std::string length_label(double metres, LengthUnit unit = LengthUnit::kMetre) {
+  if (unit != LengthUnit::kMetre) return fmt::format("{:g} {}", metres, length_unit_name(unit));
   if (metres >= 1000.0) return fmt::format("{:g} km", metres / 1000.0);
   if (metres >= 1.0) return fmt::format("{:g} m", metres);
   if (metres >= 0.01) return fmt::format("{:g} cm", std::round(metres * 1e4) / 100.0);
@@ -108,10 +112,50 @@ std::string factor_label(double f) { return fmt::format("{:g}", f); }
 
 bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
 
+const char* use_words(const PointResidual& p) {
+  return p.check ? "check" : p.rejected ? "control, rejected: not in the fit" : "control";
+}
+
 /// The last component of a path, for captions (the full path is in the HTML job table).
 std::string base_name(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+/// A frame in words, for the HTML header: "WGS84 geodetic latitude, longitude, ellipsoidal
+/// height", "UTM zone 32N on WGS84", ...; a local frame with its unit (`unit`) when known.
+std::string frame_words(const Frame& f, LengthUnit unit) {
+  std::string e(ellipsoid_name(f.ellipsoid));
+  for (char& c : e) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  switch (f.kind) {
+    case FrameKind::kGeodetic:
+      return e + " geodetic latitude, longitude (degrees), ellipsoidal height (m)";
+    case FrameKind::kUtmUps:
+      return f.zone > 0 ? fmt::format(
+                              "UTM zone {}{} on {} (easting, northing, ellipsoidal "
+                              "height, m)",
+                              f.zone, f.north ? 'N' : 'S', e)
+                        : fmt::format("UPS {} on {} (easting, northing, ellipsoidal height, m)",
+                                      f.north ? "north" : "south", e);
+    case FrameKind::kEcef:
+      return "Earth-centred, Earth-fixed X, Y, Z on " + e + " (m)";
+    case FrameKind::kEnu:
+      return fmt::format("local east, north, up at {:.6f}\u00b0, {:.6f}\u00b0, {:.1f} m on {} (m)",
+                         f.origin(0), f.origin(1), f.origin(2), e);
+    case FrameKind::kLocal:
+      break;
+  }
+  switch (unit) {
+    case LengthUnit::kMetre:
+      return "local Cartesian x, y, z, not Earth-tied, in metres";
+    case LengthUnit::kFoot:
+      return "local Cartesian x, y, z, not Earth-tied, in international feet";
+    case LengthUnit::kUsSurveyFoot:
+      return "local Cartesian x, y, z, not Earth-tied, in US survey feet";
+    case LengthUnit::kUnknown:
+      break;
+  }
+  return "local Cartesian x, y, z, not Earth-tied, unit not stated (--units)";
 }
 
 /// A short description of a frame for captions: the ENU origin in readable precision.
@@ -150,6 +194,7 @@ struct MapPoint {
   const PointResidual* p = nullptr;
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // map position, metres (east, north)
   Eigen::Vector2d v = Eigen::Vector2d::Zero();   // horizontal residual (dE, dN), metres
+  bool clipped = false;  // a rejected point whose arrow is cut to the map (see layout_map)
 };
 
 /// Horizontal map positions: the fit frame's first two axes, or ENU at the control centroid for
@@ -190,38 +235,56 @@ struct MapLayout {
   double k = 1.0;                                                     // px per metre
   double x0 = 0.0, y0 = 0.0, e0 = 0.0, n0 = 0.0;
   double factor = 1.0;      // arrow exaggeration
-  double max_residual = 0;  // largest horizontal residual, metres
+  double max_residual = 0;  // largest horizontal residual of the points in the fit, metres
+  double clip = 0.0;        // longest drawn arrow of a rejected point, metres at the map scale
   double extent = 0.0;      // larger side of the points' bounding box, metres
   double panel_x = 0.0;     // left edge of the legend panel
   double x(double e) const { return x0 + k * (e - e0); }
   double y(double n) const { return y0 - k * (n - n0); }
 };
 
+/// The arrow as drawn, metres at the map scale: F v, or cut to `clip` for a clipped point.
+Eigen::Vector2d drawn_vector(const MapPoint& p, const MapLayout& m) {
+  const Eigen::Vector2d v = m.factor * p.v;
+  return p.clipped ? Eigen::Vector2d(v * (m.clip / v.norm())) : v;
+}
+
 constexpr double kMaxPlotW = 620.0, kMaxPlotH = 500.0;  // inner map area limits, px
 constexpr double kPad = 40.0;                           // frame padding around the data, px
 constexpr double kLeft = 78.0, kTop = 58.0, kBottom = 52.0, kPanelW = 230.0;
 
-MapLayout layout_map(const std::vector<MapPoint>& pts) {
+// The exaggeration comes from the control points IN the fit (a rejected blunder would shrink
+// every other arrow to nothing); a rejected point's arrow, at the same exaggeration, is cut at
+// 0.3 of the map's extent (and drawn dashed) when it is longer. Marks the cut points.
+MapLayout layout_map(std::vector<MapPoint>& pts) {
   MapLayout m;
   Eigen::Vector2d lo(0, 0), hi(0, 0);
+  double max_any = 0.0;
   if (!pts.empty()) {
     lo = hi = pts.front().xy;
     for (const MapPoint& p : pts) {
       lo = lo.cwiseMin(p.xy);
       hi = hi.cwiseMax(p.xy);
-      m.max_residual = std::max(m.max_residual, p.v.norm());
+      if (!p.p->check && !p.p->rejected) m.max_residual = std::max(m.max_residual, p.v.norm());
+      if (!p.p->rejected) max_any = std::max(max_any, p.v.norm());
     }
   }
+  if (!(m.max_residual > 0.0)) m.max_residual = max_any;  // no fitted point: the check points
   m.extent = (hi - lo).maxCoeff();
   if (!(m.extent > 0.0)) m.extent = std::max(1.0, 20.0 * m.max_residual);  // one point, or none
   // Residuals at the rounding level of the coordinates (an exact fit) are drawn as none.
   if (m.max_residual < 1e-12 * std::max(m.extent, hi.cwiseAbs().maxCoeff())) m.max_residual = 0;
   m.factor = m.max_residual > 0.0 ? round_number(0.15 * m.extent / m.max_residual) : 1.0;
-  // The drawn area holds the points and the arrow tips.
+  m.clip = 0.3 * m.extent;
+  for (MapPoint& p : pts) {
+    if (p.p->rejected && m.factor * p.v.norm() > m.clip) p.clipped = true;
+  }
+  // The drawn area holds the points and the (drawn) arrow tips.
   Eigen::Vector2d blo = lo, bhi = hi;
   for (const MapPoint& p : pts) {
-    blo = blo.cwiseMin(p.xy + m.factor * p.v);
-    bhi = bhi.cwiseMax(p.xy + m.factor * p.v);
+    const Eigen::Vector2d tip = p.xy + drawn_vector(p, m);
+    blo = blo.cwiseMin(tip);
+    bhi = bhi.cwiseMax(tip);
   }
   Eigen::Vector2d size = bhi - blo;
   if (!(size(0) > 0.0)) size(0) = m.extent;
@@ -268,13 +331,13 @@ void circle(std::string& s, double radius, const char* fill) {
 
 /// An arrow from (x1, y1) to the tip (x2, y2): a line and a filled head at the tip.
 void arrow(std::string& s, double x1, double y1, double x2, double y2, const char* colour,
-           const std::string& cls, const std::string& id) {
+           const std::string& cls, const std::string& id, bool dashed = false) {
   const double len = std::hypot(x2 - x1, y2 - y1);
   s += fmt::format(
       "<line class=\"{}\"{} x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"{}\" "
-      "stroke-width=\"1.6\" stroke-linecap=\"butt\"/>",
-      cls, id.empty() ? "" : " data-id=\"" + esc(id) + "\"", px(x1), px(y1), px(x2), px(y2),
-      colour);
+      "stroke-width=\"1.6\" stroke-linecap=\"butt\"{}/>",
+      cls, id.empty() ? "" : " data-id=\"" + esc(id) + "\"", px(x1), px(y1), px(x2), px(y2), colour,
+      dashed ? " stroke-dasharray=\"5 3\"" : "");
   if (len < 1e-6) return;
   const double ux = (x2 - x1) / len, uy = (y2 - y1) / len;
   const double head = std::min(9.0, 0.6 * len), half = head * 0.42;
@@ -288,8 +351,9 @@ void arrow(std::string& s, double x1, double y1, double x2, double y2, const cha
 /// The <svg> element of the map (no XML declaration), for the standalone file and the HTML page.
 std::string map_svg_element(const SolveReport& r) {
   const AxisNames names = axis_names(r.fit_frame);
-  const std::vector<MapPoint> pts = map_points(r);
+  std::vector<MapPoint> pts = map_points(r);
   const MapLayout m = layout_map(pts);
+  const char* u = unit_name(r);
   std::string s;
   s += fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" class=\"residual-map\" "
@@ -307,10 +371,13 @@ std::string map_svg_element(const SolveReport& r) {
       px(m.frame_x), names.residual[0], names.residual[1]);
   s += fmt::format(
       "<text x=\"{}\" y=\"43\" font-size=\"11.5\" fill=\"#444444\">{} ({}); fit frame {}; "
-      "{} control, {} check points</text>\n",
+      "{} control{}, {} check points</text>\n",
       px(m.frame_x), esc(base_name(r.request.control_path)),
       esc(to_string(r.request.control_frame)), esc(frame_caption(r.fit_frame)),
-      r.control_summary.count, r.check_summary.count);
+      r.control_summary.count,
+      r.rejected_ids().empty() ? std::string()
+                               : fmt::format(" in the fit ({} rejected)", r.rejected_ids().size()),
+      r.check_summary.count);
 
   // Map frame and grid.
   s += fmt::format(
@@ -346,12 +413,12 @@ std::string map_svg_element(const SolveReport& r) {
     s += "</g>\n" + labels;
     s += fmt::format(
         "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#333333\" text-anchor=\"middle\">{} "
-        "(m)</text>\n",
-        px(m.frame_x + m.frame_w / 2), px(m.frame_y + m.frame_h + 32), names.east);
+        "({})</text>\n",
+        px(m.frame_x + m.frame_w / 2), px(m.frame_y + m.frame_h + 32), names.east, u);
     s += fmt::format(
         "<text x=\"{0}\" y=\"{1}\" font-size=\"11\" fill=\"#333333\" text-anchor=\"middle\" "
-        "transform=\"rotate(-90 {0} {1})\">{2} (m)</text>\n",
-        px(m.frame_x - 58), px(m.frame_y + m.frame_h / 2), names.north);
+        "transform=\"rotate(-90 {0} {1})\">{2} ({3})</text>\n",
+        px(m.frame_x - 58), px(m.frame_y + m.frame_h / 2), names.north, u);
   } else {
     s += fmt::format(
         "<text x=\"{}\" y=\"{}\" font-size=\"13\" fill=\"#8a1c1c\" text-anchor=\"middle\">No "
@@ -364,12 +431,15 @@ std::string map_svg_element(const SolveReport& r) {
   s += "<g class=\"arrows\">\n";
   for (const MapPoint& p : pts) {
     const double x = m.x(p.xy(0)), y = m.y(p.xy(1));
-    const double x2 = m.x(p.xy(0) + m.factor * p.v(0)), y2 = m.y(p.xy(1) + m.factor * p.v(1));
+    const Eigen::Vector2d d = drawn_vector(p, m);
+    const double x2 = m.x(p.xy(0) + d(0)), y2 = m.y(p.xy(1) + d(1));
     arrow(s, x, y, x2, y2,
           p.p->check      ? kCheckArrow
           : p.p->rejected ? kRejectedColour
                           : kControlArrow,
-          p.p->check ? "arrow check" : "arrow control", p.p->id);
+          std::string(p.p->check ? "arrow check" : "arrow control") +
+              (p.p->rejected ? " rejected" : "") + (p.clipped ? " clipped" : ""),
+          p.p->id, p.clipped);
     s += "\n";
   }
   s += "</g>\n<g class=\"points\">\n";
@@ -379,9 +449,10 @@ std::string map_svg_element(const SolveReport& r) {
     s += fmt::format("<g class=\"point {}{}\" data-id=\"{}\" transform=\"translate({},{})\">",
                      q.check ? "check" : "control", q.rejected ? " rejected" : "", esc(q.id), px(x),
                      px(y));
-    s += fmt::format("<title>{} ({}): {} {:+.4f} m, {} {:+.4f} m, {} {:+.4f} m</title>", esc(q.id),
-                     q.check ? "check" : "control", names.residual[0], q.residual_enu(0),
-                     names.residual[1], q.residual_enu(1), names.residual[2], q.residual_enu(2));
+    s += fmt::format("<title>{} ({}): {} {:+.4f} {u}, {} {:+.4f} {u}, {} {:+.4f} {u}</title>",
+                     esc(q.id), use_words(q), names.residual[0], q.residual_enu(0),
+                     names.residual[1], q.residual_enu(1), names.residual[2], q.residual_enu(2),
+                     fmt::arg("u", u));
     if (q.check) {
       circle(s, 5.0, kCheckColour);
     } else {
@@ -399,7 +470,15 @@ std::string map_svg_element(const SolveReport& r) {
     s += fmt::format(
         "<text class=\"label\" data-id=\"{}\" x=\"{}\" y=\"{}\" text-anchor=\"{}\">{}</text>\n",
         esc(p.p->id), px(x + (left ? -8.0 : 8.0)), px(y + (below ? 15.0 : -7.0)),
-        left ? "end" : "start", esc(p.p->id));
+        left ? "end" : "start", esc(p.p->id) + (p.p->rejected ? " (rejected)" : ""));
+    if (p.clipped) {  // the true length at the cut tip
+      const Eigen::Vector2d d = drawn_vector(p, m);
+      s += fmt::format(
+          "<text class=\"cut-label\" data-id=\"{}\" x=\"{}\" y=\"{}\" fill=\"#555555\" "
+          "font-size=\"10\">{:.3f} {} (cut)</text>\n",
+          esc(p.p->id), px(m.x(p.xy(0) + d(0)) + 6.0), px(m.y(p.xy(1) + d(1)) + 4.0), p.v.norm(),
+          u);
+    }
   }
   s += "</g>\n";
 
@@ -453,8 +532,14 @@ std::string map_svg_element(const SolveReport& r) {
                      px(ly - 4));
     triangle(s, 12.0, kRejectedColour);
     s += fmt::format(
-        "</g><text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">rejected "
-        "(snooping, RANSAC)</text>\n",
+        "</g><text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">rejected: not in "
+        "the fit</text>\n",
+        px(lx + 22), px(ly));
+    ly += 20;
+    arrow(s, lx, ly - 4, lx + 16, ly - 4, kRejectedColour, "legend-arrow-rejected", "", true);
+    s += fmt::format(
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">rejected residual "
+        "(dashed: cut)</text>\n",
         px(lx + 22), px(ly));
     ly += 20;
   }
@@ -490,7 +575,7 @@ std::string map_svg_element(const SolveReport& r) {
         "<text class=\"scale-label\" x=\"{}\" y=\"{}\" font-size=\"10\" text-anchor=\"middle\" "
         "fill=\"#1a1a1a\">0</text><text class=\"scale-label\" x=\"{}\" y=\"{}\" font-size=\"10\" "
         "text-anchor=\"middle\" fill=\"#1a1a1a\">{}</text></g>\n",
-        px(lx), px(ly + 19), px(lx + w), px(ly + 19), length_label(len));
+        px(lx), px(ly + 19), px(lx + w), px(ly + 19), length_label(len, r.unit));
     ly += 42;
   }
   // Residual scale bar: the largest 1-2-5 residual whose exaggerated length fits 150 px.
@@ -513,7 +598,7 @@ std::string map_svg_element(const SolveReport& r) {
         "<text class=\"scale-label\" x=\"{}\" y=\"{}\" font-size=\"10\" text-anchor=\"middle\" "
         "fill=\"#1a1a1a\">0</text><text class=\"scale-label\" x=\"{}\" y=\"{}\" font-size=\"10\" "
         "text-anchor=\"middle\" fill=\"#1a1a1a\">{}</text></g>\n",
-        px(lx), px(ly + 17), px(lx + w), px(ly + 17), length_label(len));
+        px(lx), px(ly + 17), px(lx + w), px(ly + 17), length_label(len, r.unit));
     ly += 42;
   }
   // RMS figures.
@@ -528,15 +613,15 @@ std::string map_svg_element(const SolveReport& r) {
     if (sum->count == 0) continue;
     s += fmt::format(
         "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">{} ({}): {:.3f} / "
-        "{:.3f} m</text>\n",
-        px(lx), px(ly), label, sum->count, sum->rms_horizontal, sum->rms_vertical);
+        "{:.3f} {}</text>\n",
+        px(lx), px(ly), label, sum->count, sum->rms_horizontal, sum->rms_vertical, u);
     ly += 15;
   }
   if (r.control_summary.count > 0) {
     s += fmt::format(
         "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">largest: {} "
-        "{:.3f} m</text>\n",
-        px(lx), px(ly), esc(r.control_summary.largest_id), r.control_summary.largest);
+        "{:.3f} {}</text>\n",
+        px(lx), px(ly), esc(r.control_summary.largest_id), r.control_summary.largest, u);
   }
   s += "</svg>\n";
   return s;
@@ -545,19 +630,31 @@ std::string map_svg_element(const SolveReport& r) {
 // ------------------------------------------------------------------------------------------
 // The vertical residual chart (HTML page)
 
+// Bars in mm for metres (survey residuals are millimetres), else in the report's unit. The axis
+// range comes from the points not rejected; a rejected point's bar is grey and, when longer,
+// cut at the axis end with its value printed there.
 std::string vertical_chart_svg(const SolveReport& r) {
   const AxisNames names = axis_names(r.fit_frame);
+  const bool metric = r.unit == LengthUnit::kMetre;
+  const double to_display = metric ? 1000.0 : 1.0;
+  const std::string unit = metric ? "mm" : unit_name(r);
   const std::size_t n = r.points.size();
+  const bool any_rejected = std::any_of(r.points.begin(), r.points.end(),
+                                        [](const PointResidual& p) { return p.rejected; });
   const double left = 70, top = 20,
                bar_step = std::clamp(720.0 / std::max<std::size_t>(n, 1), 14.0, 48.0);
   const double plot_w = bar_step * static_cast<double>(std::max<std::size_t>(n, 1));
-  const double plot_h = 200, width = left + plot_w + 20, height = top + plot_h + 70;
+  const double plot_h = 200, legend_y = top + plot_h + 76;
+  const double width = std::max(left + plot_w + 20, any_rejected ? 820.0 : 480.0),
+               height = legend_y + 16;
   double vmax = 0.0;
-  for (const PointResidual& p : r.points) vmax = std::max(vmax, std::abs(p.residual_enu(2)));
-  const double vmax_mm = vmax > 0.0 ? vmax * 1000.0 : 1.0;
-  const double tick = floor_125(vmax_mm / 2.0);
-  const int half_ticks = static_cast<int>(std::ceil(vmax_mm / tick));
-  const double lim = half_ticks * tick;  // axis from -lim to +lim mm
+  for (const PointResidual& p : r.points) {
+    if (!p.rejected) vmax = std::max(vmax, std::abs(p.residual_enu(2)));
+  }
+  const double vmax_d = vmax > 0.0 ? vmax * to_display : 1.0;
+  const double tick = floor_125(vmax_d / 2.0);
+  const int half_ticks = static_cast<int>(std::ceil(vmax_d / tick));
+  const double lim = half_ticks * tick;  // axis from -lim to +lim display units
   const double k = plot_h / 2.0 / lim, y0 = top + plot_h / 2.0;
   std::string s;
   s += fmt::format(
@@ -584,22 +681,48 @@ std::string vertical_chart_svg(const SolveReport& r) {
       px(left), px(y0), px(left + plot_w));
   s += fmt::format(
       "<text x=\"{0}\" y=\"{1}\" font-size=\"11\" fill=\"#333333\" text-anchor=\"middle\" "
-      "transform=\"rotate(-90 {0} {1})\">{2} (mm)</text>\n",
-      px(22), px(y0), names.residual[2]);
+      "transform=\"rotate(-90 {0} {1})\">{2} ({3})</text>\n",
+      px(22), px(y0), names.residual[2], unit);
   for (std::size_t i = 0; i < n; ++i) {
     const PointResidual& p = r.points[i];
-    const double v = p.residual_enu(2) * 1000.0;
+    const double v = p.residual_enu(2) * to_display;
     const double x = left + bar_step * (static_cast<double>(i) + 0.5);
-    const double h = std::abs(v) * k, bw = bar_step * 0.6;
+    const bool cut = std::abs(v) > lim;
+    const double h = std::min(std::abs(v), lim) * k, bw = bar_step * 0.6;
+    const char* fill = p.check ? kCheckColour : p.rejected ? kRejectedColour : kControlColour;
     s += fmt::format(
-        "<rect class=\"bar {}\" data-id=\"{}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
-        "fill=\"{}\"><title>{}: {} {:+.1f} mm</title></rect>\n",
-        p.check ? "check" : "control", esc(p.id), px(x - bw / 2), px(v >= 0 ? y0 - h : y0), px(bw),
-        px(h), p.check ? kCheckColour : kControlColour, esc(p.id), names.residual[2], v);
+        "<rect class=\"bar {}{}{}\" data-id=\"{}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" "
+        "fill=\"{}\"{}><title>{} ({}): {} {:+.1f} {}</title></rect>\n",
+        p.check ? "check" : "control", p.rejected ? " rejected" : "", cut ? " clipped" : "",
+        esc(p.id), px(x - bw / 2), px(v >= 0 ? y0 - h : y0), px(bw), px(h), fill,
+        p.rejected ? " stroke=\"#1a1a1a\" stroke-width=\"0.8\" stroke-dasharray=\"3 2\"" : "",
+        esc(p.id), use_words(p), names.residual[2], v, unit);
+    if (cut) {  // the bar runs off the axis: say by how much
+      s += fmt::format(
+          "<text class=\"cut-label\" data-id=\"{}\" x=\"{}\" y=\"{}\" font-size=\"9\" "
+          "fill=\"#1a1a1a\" text-anchor=\"middle\">{:+.0f}</text>\n",
+          esc(p.id), px(x), px(v >= 0 ? top + 10 : top + plot_h - 3), v);
+    }
     s += fmt::format(
         "<text x=\"{0}\" y=\"{1}\" font-size=\"10\" fill=\"#1a1a1a\" text-anchor=\"end\" "
         "transform=\"rotate(-50 {0} {1})\">{2}</text>\n",
         px(x + 3), px(top + plot_h + 12), esc(p.id));
+  }
+  // Legend: what the colours mean.
+  double lx = left;
+  auto entry = [&](const char* cls, const char* fill, const char* extra, const char* text) {
+    s += fmt::format(
+        "<g class=\"{}\"><rect x=\"{}\" y=\"{}\" width=\"10\" height=\"10\" fill=\"{}\"{}/>"
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#1a1a1a\">{}</text></g>\n",
+        cls, px(lx), px(legend_y - 9), fill, extra, px(lx + 14), px(legend_y), text);
+    lx += 14 + 6.2 * static_cast<double>(std::string_view(text).size()) + 22;
+  };
+  entry("legend-control", kControlColour, "", "control (in the fit)");
+  entry("legend-check", kCheckColour, "", "check (not in the fit)");
+  if (any_rejected) {
+    entry("legend-rejected", kRejectedColour,
+          " stroke=\"#1a1a1a\" stroke-width=\"0.8\" stroke-dasharray=\"3 2\"",
+          "rejected (not in the fit; cut bars show their value)");
   }
   s += "</svg>\n";
   return s;
@@ -648,28 +771,57 @@ const AdjustmentStatistics* statistics(const SolveReport& r) {
   return r.refinement->statistics->usable ? &*r.refinement->statistics : nullptr;
 }
 
+/// The ids, comma separated and escaped.
+std::string id_list(const std::vector<std::string>& ids) {
+  std::string out;
+  for (const std::string& id : ids) out += (out.empty() ? "" : ", ") + esc(id);
+  return out;
+}
+
+/// How the final transform came about, in words.
+std::string final_origin(const SolveReport& r) {
+  if (!r.refinement) return fmt::format("the closed form {}", method_name(r.method));
+  const char* how = r.snooping ? "data snooping, then a least-squares adjustment"
+                    : r.ransac ? "RANSAC, then a least-squares adjustment"
+                    : r.request.adjustment.loss.type != LossType::kSquared
+                        ? "a robust adjustment"
+                        : "a least-squares adjustment";
+  return fmt::format("{} on {} points", how, r.fitted_count());
+}
+
 std::string job_section(const SolveReport& r) {
   const SolveRequest& q = r.request;
   std::string s = "<h2>Job</h2>\n<table>\n";
   s += row(
       {"model", "<code>" + esc(q.model_path) + "</code> (" + esc(to_string(q.model_frame)) + ")"});
-  s += row({"control",
-            "<code>" + esc(q.control_path) + "</code> (" + esc(to_string(q.control_frame)) + ")"});
-  s += row({"fit frame", "<code>" + esc(to_string(r.fit_frame)) + "</code>"});
+  s += row({"control", "<code>" + esc(q.control_path) + "</code> (" +
+                           esc(to_string(q.control_frame)) +
+                           "): " + esc(frame_words(q.control_frame, q.local_unit))});
+  s += row({"fit frame", "<code>" + esc(to_string(r.fit_frame)) +
+                             "</code>: " + esc(frame_words(r.fit_frame, r.unit))});
+  s += row({"units", r.unit == LengthUnit::kUnknown
+                         ? std::string("unknown: a local control frame whose unit was not "
+                                       "stated (<code>--units m|ft|usft</code>); lengths are "
+                                       "in the control file's units")
+                         : std::string(unit_name(r))});
   std::string method =
       fmt::format("{} ({} transform", method_name(r.method), transform_kind_name(q.kind));
   if (q.kind == TransformKind::kSimilarity)
     method += fmt::format(", {} scale", scale_mode_name(q.scale_mode));
-  s += row({"method", esc(method + ")")});
-  s += row({"weights",
-            q.weighting == Weighting::kSigma ? "1 / mean variance of the control sigmas" : "unit"});
-  s += row({"points",
-            fmt::format("{} control, {} check", r.control_summary.count, r.check_summary.count)});
-  if (!q.check_ids.empty()) {
-    std::string ids;
-    for (const std::string& id : q.check_ids) ids += (ids.empty() ? "" : ", ") + esc(id);
-    s += row({"check ids", ids});
-  }
+  method += ")";
+  if (r.refinement) method += "; final transform: " + final_origin(r);
+  s += row({"method", esc(method)});
+  s += row({"weights of the final fit", esc(weights_description(r))});
+  const std::vector<std::string> rejected = r.rejected_ids();
+  s +=
+      row({"points",
+           rejected.empty()
+               ? fmt::format("{} control, {} check", r.fitted_count(), r.check_summary.count)
+               : fmt::format("{} control, of them {} in the final fit and {} rejected "
+                             "({}); {} check",
+                             r.fitted_count() + static_cast<int>(rejected.size()), r.fitted_count(),
+                             rejected.size(), id_list(rejected), r.check_summary.count)});
+  if (!q.check_ids.empty()) s += row({"check ids", id_list(q.check_ids)});
   s += row({"status",
             fmt::format("<span class=\"{}\">{}</span>: {}", r.ok() ? "status-ok" : "status-bad",
                         status_name(r.estimate.status), esc(r.estimate.reason))});
@@ -678,20 +830,28 @@ std::string job_section(const SolveReport& r) {
         row({"adjustment", "<span class=\"status-bad\">failed</span>: " + esc(r.adjustment_error)});
   }
   if (r.snooping) {
+    std::string removed;
+    for (const PointResidual& p : r.points) {
+      if (p.removal_order == 0) continue;
+      removed +=
+          fmt::format("{}{}. {} (test statistic {:.2f} &gt; {:.2f})", removed.empty() ? ": " : "; ",
+                      p.removal_order, esc(p.id), p.removal_statistic, p.removal_critical);
+    }
     s += row(
-        {"data snooping", fmt::format("{} point(s) removed{}", r.snooping->removals.size(),
+        {"data snooping", fmt::format("before the final adjustment, {} point(s) removed{}{}",
+                                      r.snooping->removals.size(), removed,
                                       r.snooping->usable ? "" : "; " + esc(r.snooping->reason))});
   }
   if (r.ransac) {
-    s += row({"RANSAC", fmt::format("{} inliers after {} samples{}", r.ransac->num_inliers,
-                                    r.ransac->iterations,
+    s += row({"RANSAC", fmt::format("before the final adjustment: {} inliers after {} samples, {} "
+                                    "rejected{}{}",
+                                    r.ransac->num_inliers, r.ransac->iterations, rejected.size(),
+                                    rejected.empty() ? "" : " (" + id_list(rejected) + ")",
                                     r.ransac->usable ? "" : "; " + esc(r.ransac->reason))});
   }
-  auto id_list = [](const std::vector<std::string>& ids) {
-    std::string out;
-    for (const std::string& id : ids) out += (out.empty() ? "" : ", ") + esc(id);
-    return out;
-  };
+  for (const std::string& w : r.warnings) {
+    s += row({"warning", "<span class=\"status-bad\">" + esc(w) + "</span>"});
+  }
   if (!r.only_in_model.empty()) {
     s += row({"only in model (unused)", id_list(r.only_in_model)});
   }
@@ -701,31 +861,21 @@ std::string job_section(const SolveReport& r) {
   return s + "</table>\n";
 }
 
-std::string parameters_section(const SolveReport& r) {
-  std::string s = "<h2>Transform parameters</h2>\n";
-  if (!r.ok()) {
-    return s + "<p class=\"status-bad\">No transform: the data cannot determine it (" +
-           std::string(status_name(r.estimate.status)) + ").</p>\n";
-  }
+/// The parameter table of one transform; `st` adds the precision of the final adjustment.
+std::string transform_table(const SolveReport& r, const SimilarityTransform& t,
+                            const AffineTransform& a, const AdjustmentStatistics* st) {
+  const char* u = unit_name(r);
+  std::string s = "<table>\n";
   if (!orthogonal_kind(r)) {
-    const AffineTransform a = r.fit_from_model();
-    s += "<p>fit = A &#183; model + t" + std::string(r.refinement ? " (refined)" : "") +
-         "</p>\n<table>\n";
     for (int i = 0; i < 3; ++i) {
       s += "<tr><th>" + std::string(i == 0 ? "A" : "") + "</th>" +
            num_cell(a.linear(i, 0), "{:.12f}") + num_cell(a.linear(i, 1), "{:.12f}") +
            num_cell(a.linear(i, 2), "{:.12f}") + "</tr>\n";
     }
-    s += "<tr><th>translation t (m)</th>" + num_cell(a.translation(0)) +
+    s += fmt::format("<tr><th>translation t ({})</th>", u) + num_cell(a.translation(0)) +
          num_cell(a.translation(1)) + num_cell(a.translation(2)) + "</tr>\n</table>\n";
     return s;
   }
-  const SimilarityTransform t = r.final_similarity();
-  const AdjustmentStatistics* st = statistics(r);
-  s += "<p>fit = s &#183; R &#183; model + t, in the fit frame <code>" +
-       esc(to_string(r.fit_frame)) + "</code>" +
-       (r.refinement ? "; refined by least squares (Ceres) from the closed form" : "") +
-       "</p>\n<table>\n";
   // ppm is the unit of a Helmert scale near 1; for a model's arbitrary scale it means nothing.
   s += "<tr><th>scale s</th>" + num_cell(t.scale, "{:.12f}") +
        (std::abs(t.scale - 1.0) < 0.01
@@ -760,16 +910,33 @@ std::string parameters_section(const SolveReport& r) {
     s += "<tr><th>det R = &#8722;1</th><td colspan=\"3\">a reflection: no quaternion or "
          "&#969;-&#966;-&#954;</td></tr>\n";
   }
-  s += "<tr><th>translation t (m)</th>" + num_cell(t.translation(0)) + num_cell(t.translation(1)) +
-       num_cell(t.translation(2)) + "</tr>\n";
+  s += fmt::format("<tr><th>translation t ({})</th>", u) + num_cell(t.translation(0)) +
+       num_cell(t.translation(1)) + num_cell(t.translation(2)) + "</tr>\n";
   if (st) {
-    s += "<tr><th>translation &#177; (m, of t)</th>" + num_cell(st->origin_translation_sd_m(0)) +
-         num_cell(st->origin_translation_sd_m(1)) + num_cell(st->origin_translation_sd_m(2)) +
-         "</tr>\n";
-    s += "<tr><th>shift &#177; at the model centroid (m)</th>" + num_cell(st->translation_sd_m(0)) +
-         num_cell(st->translation_sd_m(1)) + num_cell(st->translation_sd_m(2)) + "</tr>\n";
+    s += fmt::format("<tr><th>translation &#177; ({}, of t)</th>", u) +
+         num_cell(st->origin_translation_sd_m(0)) + num_cell(st->origin_translation_sd_m(1)) +
+         num_cell(st->origin_translation_sd_m(2)) + "</tr>\n";
+    s += fmt::format("<tr><th>shift &#177; at the model centroid ({})</th>", u) +
+         num_cell(st->translation_sd_m(0)) + num_cell(st->translation_sd_m(1)) +
+         num_cell(st->translation_sd_m(2)) + "</tr>\n";
   }
-  s += "</table>\n";
+  return s + "</table>\n";
+}
+
+std::string parameters_section(const SolveReport& r) {
+  std::string s = "<h2>Transform parameters</h2>\n";
+  if (!r.ok()) {
+    return s + "<p class=\"status-bad\">No transform: the data cannot determine it (" +
+           std::string(status_name(r.estimate.status)) + ").</p>\n";
+  }
+  const AdjustmentStatistics* st = statistics(r);
+  s += std::string(
+           "<p class=\"final-transform\">The final transform, used for every residual "
+           "below and for the transform file: ") +
+       (orthogonal_kind(r) ? "fit = s &#183; R &#183; model + t" : "fit = A &#183; model + t") +
+       " in the fit frame <code>" + esc(to_string(r.fit_frame)) + "</code>, from " +
+       esc(final_origin(r)) + ".</p>\n";
+  s += transform_table(r, r.final_similarity(), r.fit_from_model(), st);
   if (st) {
     s += "<p class=\"note\">&#177;: a-posteriori standard deviations (1 &#963;) of the "
          "least-squares adjustment" +
@@ -778,9 +945,13 @@ std::string parameters_section(const SolveReport& r) {
                                         "the residuals alone") +
          ".</p>\n";
   }
-  s += "<p class=\"note\">R = Rx(&#969;) Ry(&#966;) Rz(&#954;), active rotations of column "
-       "vectors; quaternion Hamilton, w &#8805; 0.</p>\n";
-  if (r.fit_frame.kind == FrameKind::kEcef && t.rotation.determinant() > 0.0) {
+  if (orthogonal_kind(r)) {
+    s += "<p class=\"note\">R = Rx(&#969;) Ry(&#966;) Rz(&#954;), active rotations of column "
+         "vectors; quaternion Hamilton, w &#8805; 0.</p>\n";
+  }
+  const SimilarityTransform t = r.final_similarity();
+  if (orthogonal_kind(r) && r.fit_frame.kind == FrameKind::kEcef &&
+      t.rotation.determinant() > 0.0) {
     s += "<table>\n";
     for (HelmertConvention c :
          {HelmertConvention::kPositionVector, HelmertConvention::kCoordinateFrame}) {
@@ -789,37 +960,50 @@ std::string parameters_section(const SolveReport& r) {
     }
     s += "</table>\n";
   }
+  if (r.refinement) {
+    const std::vector<std::string> later = r.rejected_ids();
+    s += "<h3>Initial estimate</h3>\n";
+    s += fmt::format(
+        "<p class=\"initial-estimate\">The closed form {} on all {} control points{}, {} "
+        "weights: where the adjustment started. Not used for the residuals.</p>\n",
+        method_name(r.method), r.estimate.diagnostics.num_points,
+        later.empty() ? std::string() : " (" + id_list(later) + " included, rejected later)",
+        r.request.weighting == Weighting::kSigma ? "1/&#963;&#178;" : "unit");
+    s += transform_table(r, r.estimate.similarity, r.estimate.affine, nullptr);
+  }
   return s;
 }
 
 std::string residual_table(const SolveReport& r) {
   const AxisNames names = axis_names(r.fit_frame);
+  const char* u = unit_name(r);
   std::string s = "<h2>Residuals</h2>\n";
   if (r.points.empty()) return s + "<p>No residuals.</p>\n";
   s += fmt::format(
-      "<p class=\"sub\">v = control &#8722; fitted model, metres; {}, {} horizontal, "
-      "{} vertical</p>\n",
-      names.residual[0], names.residual[1], names.residual[2]);
+      "<p class=\"sub\">v = control &#8722; fitted model (the final transform), {}; {}, {} "
+      "horizontal, {} vertical</p>\n",
+      r.unit == LengthUnit::kMetre ? "metres" : u, names.residual[0], names.residual[1],
+      names.residual[2]);
   auto any = [&](auto pred) { return std::any_of(r.points.begin(), r.points.end(), pred); };
   const bool has_w = any([](const PointResidual& p) { return p.w_max.has_value(); });
   const bool has_r = any([](const PointResidual& p) { return p.redundancy.has_value(); });
   const bool has_loo = any([](const PointResidual& p) { return p.loo_residual_enu.has_value(); });
   const AdjustmentStatistics* st = statistics(r);
   s += "<table>\n<tr><th>id</th><th>use</th><th>weight</th>";
-  for (const char* c : names.residual) s += fmt::format("<th>{} (m)</th>", c);
-  s += "<th>horizontal (m)</th><th>3-D (m)</th>";
+  for (const char* c : names.residual) s += fmt::format("<th>{} ({})</th>", c, u);
+  s += fmt::format("<th>horizontal ({0})</th><th>3-D ({0})</th>", u);
   if (has_w) s += "<th>|w| max</th>";
   if (has_r) s += "<th>r<sub>i</sub></th>";
-  if (has_loo) s += "<th>left out: horizontal, vertical (m)</th>";
+  if (has_loo) s += fmt::format("<th>left out: horizontal, vertical ({})</th>", u);
   s += "</tr>\n";
   for (const PointResidual& p : r.points) {
     const bool largest = (!p.check && p.id == r.control_summary.largest_id) ||
                          (p.check && p.id == r.check_summary.largest_id);
     // Flagged: the w-test rejects the point, or snooping/RANSAC removed it.
-    const bool flag = p.rejected || (st && st->blunder_test == BlunderTest::kPerComponent &&
-                                     p.w_max && *p.w_max > st->blunder_critical);
-    s += fmt::format("<tr class=\"{}{}{}\"><td>{}</td><td>{}</td>", p.check ? "check" : "control",
-                     largest ? " largest" : "", flag ? " flag" : "", esc(p.id),
+    const bool flag = p.rejected || p.w_rejected;
+    s += fmt::format("<tr class=\"{}{}{}{}\"><td>{}</td><td>{}</td>", p.check ? "check" : "control",
+                     p.rejected ? " rejected" : "", largest ? " largest" : "", flag ? " flag" : "",
+                     esc(p.id),
                      p.check      ? "check"
                      : p.rejected ? "rejected"
                                   : "control");
@@ -838,16 +1022,19 @@ std::string residual_table(const SolveReport& r) {
   s += "</table>\n";
   if (has_w && st && st->blunder_test == BlunderTest::kPerComponent) {
     s += fmt::format(
-        "<p class=\"note\">|w| max: Baarda's normalised residual; the test at "
-        "&#945;<sub>0</sub> = {:g} rejects |w| &gt; {:.2f} (flagged red).{}</p>\n",
+        "<p class=\"note\">|w| max: Baarda's normalised residual in the final adjustment; the "
+        "test at &#945;<sub>0</sub> = {:g} rejects |w| &gt; {:.2f} (flagged red, as are the "
+        "points rejected before it, which have no |w|).{}</p>\n",
         st->blunder_alpha, st->blunder_critical,
         r.apriori_sigmas ? ""
                          : " No a-priori sigmas were given: the test is "
                            "not meaningful.");
   }
   s += "<h2>RMS</h2>\n<table>\n<tr><th>group</th><th>n</th>";
-  for (const char* c : names.residual) s += fmt::format("<th>{} (m)</th>", c);
-  s += "<th>horizontal (m)</th><th>vertical (m)</th><th>3-D (m)</th><th>largest</th></tr>\n";
+  for (const char* c : names.residual) s += fmt::format("<th>{} ({})</th>", c, u);
+  s += fmt::format(
+      "<th>horizontal ({0})</th><th>vertical ({0})</th><th>3-D ({0})</th><th>largest</th></tr>\n",
+      u);
   for (const auto& [label, sum] :
        {std::pair<const char*, const ResidualSummary*>{"control", &r.control_summary},
         {"check", &r.check_summary}}) {
@@ -855,14 +1042,16 @@ std::string residual_table(const SolveReport& r) {
     s += fmt::format("<tr><td>{}</td><td class=\"n\">{}</td>", label, sum->count) +
          num_cell(sum->rms_enu(0)) + num_cell(sum->rms_enu(1)) + num_cell(sum->rms_enu(2)) +
          num_cell(sum->rms_horizontal) + num_cell(sum->rms_vertical) + num_cell(sum->rms_3d) +
-         fmt::format("<td>{} ({:.4f} m)</td></tr>\n", esc(sum->largest_id), sum->largest);
+         fmt::format("<td>{} ({:.4f} {})</td></tr>\n", esc(sum->largest_id), sum->largest, u);
   }
   return s + "</table>\n";
 }
 
 std::string diagnostics_section(const SolveReport& r) {
-  const Diagnostics& d = r.estimate.diagnostics;
-  std::string s = "<h2>Diagnostics</h2>\n<table>\n";
+  const Diagnostics& d = r.diagnostics();
+  std::string s = "<h2>Diagnostics</h2>\n";
+  s += fmt::format("<p class=\"sub\">Geometry of the {} points of the {}.</p>\n<table>\n",
+                   d.num_points, r.final_diagnostics ? "final fit" : "fit");
   auto vec = [](const Eigen::Vector3d& v) {
     return fmt::format(
         "<td class=\"n\">{:.4g}</td><td class=\"n\">{:.4g}</td>"
@@ -870,7 +1059,8 @@ std::string diagnostics_section(const SolveReport& r) {
         v(0), v(1), v(2));
   };
   s += "<tr><th>model extent (RMS, principal axes)</th>" + vec(d.source_extent) + "</tr>\n";
-  s += "<tr><th>control extent (RMS, principal axes, m)</th>" + vec(d.target_extent) + "</tr>\n";
+  s += fmt::format("<tr><th>control extent (RMS, principal axes, {})</th>", unit_name(r)) +
+       vec(d.target_extent) + "</tr>\n";
   s += "<tr><th>singular values of M / W</th>" + vec(d.cross_singular_values) + "</tr>\n";
   s += fmt::format("<tr><th>sign det M</th><td class=\"n\">{}</td></tr>\n", d.cross_det_sign);
   s += fmt::format("<tr><th>uniqueness gap</th><td class=\"n\">{:.3g}</td></tr>\n",
@@ -887,11 +1077,25 @@ std::string diagnostics_section(const SolveReport& r) {
 std::string adjustment_section(const SolveReport& r) {
   const AdjustmentStatistics* st = statistics(r);
   if (!st) return {};
-  std::string s = "<h2>Least-squares adjustment</h2>\n<table>\n";
+  std::string s = "<h2>Final least-squares adjustment</h2>\n";
+  const std::vector<std::string> removed = r.rejected_ids();
+  if (!removed.empty()) {
+    s += fmt::format(
+        "<p class=\"sub\">On the {} points left after {} removed {}; every line below describes "
+        "this final adjustment.</p>\n",
+        st->num_points, r.snooping ? "data snooping" : "RANSAC", id_list(removed));
+  }
+  s += "<table>\n";
   s += fmt::format(
       "<tr><th>points, observations, parameters, redundancy</th><td class=\"n\">{}, "
       "{}, {}, {}</td></tr>\n",
       st->num_points, st->num_observations, st->num_parameters, st->redundancy);
+  s += row({"weights", esc(weights_description(r))});
+  if (r.request.adjustment.loss.type != LossType::kSquared) {
+    s += row({"loss", fmt::format("robust, scale {:g} {}; the statistics weight every point "
+                                  "fully at the robust optimum",
+                                  r.request.adjustment.loss.scale_m, unit_name(r))});
+  }
   s += fmt::format(
       "<tr><th>&#963;<sub>0</sub> (a posteriori)</th><td class=\"n\">{:.4f}</td>"
       "</tr>\n",
@@ -902,10 +1106,19 @@ std::string adjustment_section(const SolveReport& r) {
       st->global_alpha, st->weighted_square_sum, st->chi2_lower, st->chi2_upper,
       st->global_test_passed ? "status-ok" : "status-bad",
       st->global_test_passed ? "passed" : "failed");
-  s += fmt::format("<tr><th>blunder test</th><td>{}; {}</td></tr>\n",
-                   st->any_rejected ? "rejects at least one point" : "rejects no point",
-                   r.apriori_sigmas ? "a-priori sigmas from the files"
-                                    : "no a-priori sigmas: tests not meaningful");
+  std::vector<std::string> flagged;
+  for (const PointResidual& p : r.points) {
+    if (p.w_rejected) flagged.push_back(p.id);
+  }
+  s += fmt::format(
+      "<tr><th>blunder test</th><td class=\"blunder-test\">on the {} points of the final fit: "
+      "{}{}; {}</td></tr>\n",
+      st->num_points,
+      flagged.empty() ? std::string("rejects no point")
+                      : "rejects " + id_list(flagged) + " (still in the fit; --snoop removes them)",
+      removed.empty() ? std::string() : " (after removing " + id_list(removed) + ")",
+      r.apriori_sigmas ? "a-priori sigmas from the files"
+                       : "no a-priori sigmas: tests not meaningful");
   return s + "</table>\n";
 }
 
@@ -914,7 +1127,7 @@ std::string certificate_section(const SolveReport& r) {
                                    : r.refinement ? &r.refinement->certificate
                                                   : nullptr;
   if (!c) return {};
-  std::string s = "<h2>Optimality certificate</h2>\n";
+  std::string s = "<h2>Optimality certificate of the closed form</h2>\n";
   s += "<p class=\"sub\">Ceres started from the closed form on the same problem: a relative cost "
        "decrease and a relative gradient at rounding level (~1e-15) certify that the closed form "
        "is the least-squares optimum.</p>\n<table>\n";
@@ -947,6 +1160,19 @@ std::string html_report(const SolveReport& r) {
   s += "<h1>Georeferencing QA report</h1>\n";
   s += "<p class=\"sub\">georient solve &#8212; model <code>" + esc(r.request.model_path) +
        "</code> on control <code>" + esc(r.request.control_path) + "</code></p>\n";
+  // Who made this page, when and how: a signed QA report must say.
+  s += "<table class=\"provenance\">\n";
+  s += row({"created (UTC)", "<time class=\"created\" datetime=\"" + esc(r.created_utc) + "\">" +
+                                 esc(r.created_utc) + "</time>"});
+  s += row({"software", "georient " GEORIENT_VERSION});
+  if (!r.request.command_line.empty()) {
+    s += row({"command line",
+              "<code class=\"command-line\">" + esc(r.request.command_line) + "</code>"});
+  }
+  s += row({"control frame", "<span class=\"frame-words\">" +
+                                 esc(frame_words(r.request.control_frame, r.request.local_unit)) +
+                                 "</span>"});
+  s += "</table>\n";
   s += job_section(r);
   s += parameters_section(r);
   s += "<h2>Horizontal residual map</h2>\n";
@@ -1016,13 +1242,20 @@ std::string geojson(const SolveReport& r) {
   }
   json j = {{"type", "FeatureCollection"}, {"features", features}};
   // Foreign members (RFC 7946 §6.1): what the residuals belong to.
-  j["georient"] = {{"control", r.request.control_path},
-                   {"control_frame", to_string(r.request.control_frame)},
-                   {"fit_frame", to_string(r.fit_frame)},
-                   {"method", method_name(r.method)},
-                   {"status", status_name(r.estimate.status)},
-                   {"reason", r.estimate.reason},
-                   {"residual", "control - fitted model, metres, local horizon of each point"}};
+  j["georient"] = {
+      {"control", r.request.control_path},
+      {"control_frame", to_string(r.request.control_frame)},
+      {"fit_frame", to_string(r.fit_frame)},
+      {"method", std::string(method_name(r.method)) + (r.refinement ? "+refined" : "")},
+      {"transform",
+       r.refinement ? "final: " + final_origin(r) : std::string("final: the closed form")},
+      {"unit", unit_name(r)},
+      {"rejected", r.rejected_ids()},
+      {"status", status_name(r.estimate.status)},
+      {"reason", r.estimate.reason},
+      {"residual",
+       "control - fitted model (the final transform), metres, local "
+       "horizon of each point"}};
   return j.dump(1) + "\n";
 }
 

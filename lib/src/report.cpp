@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
 
 #include "georient/helmert.hpp"
 #include "georient/workflow.hpp"
@@ -17,12 +19,13 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
 
 // The PROJ step, when the fit is in ECEF and the rotation proper (PROJ has no reflections).
-std::optional<std::string> proj_step(const SolveReport& r, HelmertConvention convention) {
+std::optional<std::string> proj_step(const SolveReport& r, const SimilarityTransform& t,
+                                     HelmertConvention convention) {
   if (r.fit_frame.kind != FrameKind::kEcef || !orthogonal_kind(r) || !r.ok() ||
-      r.estimate.similarity.rotation.determinant() < 0.0) {
+      t.rotation.determinant() < 0.0) {
     return std::nullopt;
   }
-  return proj_helmert_string(helmert_from_transform(r.estimate.similarity, convention));
+  return proj_helmert_string(helmert_from_transform(t, convention));
 }
 
 std::string axis_names(const SolveReport& r) {
@@ -64,41 +67,59 @@ void certificate_text(std::string& out, const char* title, const OptimalityCerti
       c.iterations, c.termination);
 }
 
-// Certificate, refinement, precision, snooping, RANSAC: what the closed form alone cannot say.
+// What happened before the final adjustment (snooping's removals, RANSAC's outliers), then the
+// final adjustment itself: every line of this block describes that final fit.
 void adjustment_text(std::string& out, const SolveReport& r) {
+  const char* u = unit_name(r);
   if (r.certificate) {
-    out += "\nOptimality (Ceres from the closed form, same weights)\n";
+    out += "\nOptimality of the closed form (Ceres from it, same points and weights)\n";
     certificate_text(out, "certificate", *r.certificate);
   }
   if (!r.refinement) return;
   const RefineResult& f = *r.refinement;
   const AdjustmentRequest& a = r.request.adjustment;
-  out += fmt::format(
-      "\nAdjustment ({} model, {} loss{}, {} a-priori sigmas)\n",
-      transform_model_name(f.transform.model), loss_name(a.loss.type),
-      a.loss.type == LossType::kSquared ? std::string() : fmt::format(" {:.3g} m", a.loss.scale_m),
-      r.apriori_sigmas ? "with" : "without (unit weights)");
-  certificate_text(out, "refinement", f.certificate);
-  if (f.transform.model != TransformModel::kAffine) {
-    const SimilarityTransform& t = f.transform.similarity;
-    out += fmt::format("  scale {:.12f}; translation {:.4f} {:.4f} {:.4f}\n", t.scale,
-                       t.translation(0), t.translation(1), t.translation(2));
-    if (t.rotation.determinant() > 0.0) {
-      const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(t.rotation);
-      out += fmt::format("  omega phi kappa {:.8f} {:.8f} {:.8f} deg\n", opk.omega * kRadToDeg,
-                         opk.phi * kRadToDeg, opk.kappa * kRadToDeg);
+  if (r.snooping) {
+    out += fmt::format("\nData snooping (before the final adjustment): {} point(s) removed\n",
+                       r.snooping->removals.size());
+    for (const PointResidual& p : r.points) {
+      if (p.removal_order == 0) continue;
+      out += fmt::format("  removal {}: {} (test statistic {:.2f} > {:.2f})\n", p.removal_order,
+                         p.id, p.removal_statistic, p.removal_critical);
     }
   }
+  if (r.ransac) {
+    out += fmt::format(
+        "\nRANSAC (before the final adjustment): {} inliers, {} outside the threshold {:g} {}; "
+        "{} samples (bound {}), seed {}\n",
+        r.ransac->num_inliers, r.rejected_ids().size(), a.ransac_threshold_m.value_or(0.0), u,
+        r.ransac->iterations, r.ransac->required_iterations, r.ransac->seed);
+    for (const PointResidual& p : r.points) {
+      if (p.rejected) out += fmt::format("  rejected: {} (outside the RANSAC threshold)\n", p.id);
+    }
+  }
+  out += fmt::format(
+      "\nFinal adjustment ({} model, {} loss{}, {} points, {})\n",
+      transform_model_name(f.transform.model), loss_name(a.loss.type),
+      a.loss.type == LossType::kSquared ? std::string()
+                                        : fmt::format(" {:.3g} {}", a.loss.scale_m, u),
+      r.fitted_count(),
+      r.apriori_sigmas ? "with a-priori sigmas" : "without a-priori sigmas (closed-form weights)");
+  certificate_text(out, "refinement from the closed form", f.certificate);
   if (f.statistics && f.statistics->usable) {
     const AdjustmentStatistics& st = *f.statistics;
+    if (a.loss.type != LossType::kSquared) {
+      out +=
+          "  (the statistics below weight every point fully, as least squares would, at the "
+          "robust optimum)\n";
+    }
     out += fmt::format(
         "  n {} points, u {} parameters, redundancy {}; sigma0 {:.4f} (sigma0^2 {:.4f})\n",
         st.num_points, st.num_parameters, st.redundancy, st.sigma0, st.variance_factor);
     if (f.transform.model != TransformModel::kAffine) {
       out += fmt::format(
-          "  precision (a posteriori): translation at the model centroid {:.4f} {:.4f} {:.4f} m;\n"
+          "  precision (a posteriori): translation at the model centroid {:.4f} {:.4f} {:.4f} {};\n"
           "    rotation about x y z {:.2f} {:.2f} {:.2f} arc-seconds",
-          st.translation_sd_m(0), st.translation_sd_m(1), st.translation_sd_m(2),
+          st.translation_sd_m(0), st.translation_sd_m(1), st.translation_sd_m(2), u,
           st.rotation_sd_arcsec(0), st.rotation_sd_arcsec(1), st.rotation_sd_arcsec(2));
       out += f.transform.model == TransformModel::kSimilarity
                  ? fmt::format("; scale {:.2f} ppm\n", st.scale_sd_ppm)
@@ -109,29 +130,24 @@ void adjustment_text(std::string& out, const SolveReport& r) {
           "  global test: vTPv = {:.3f} in [{:.3f}, {:.3f}] (chi-square, {} dof, alpha {}): {}\n",
           st.weighted_square_sum, st.chi2_lower, st.chi2_upper, st.redundancy, st.global_alpha,
           st.global_test_passed ? "passed" : "FAILED");
+      std::vector<std::string> flagged;
+      for (const PointResidual& p : r.points) {
+        if (p.w_rejected) flagged.push_back(p.id);
+      }
+      const std::vector<std::string> removed = r.rejected_ids();
       out += fmt::format(
-          "  w-test: alpha0 {}, critical {:.2f}: {}\n", st.blunder_alpha, st.blunder_critical,
-          st.any_rejected ? "a point is rejected (see |w|max)" : "no point rejected");
+          "  w-test on the {} points of the final fit: alpha0 {}, critical {:.2f}: {}{}\n",
+          st.num_points, st.blunder_alpha, st.blunder_critical,
+          flagged.empty() ? std::string("no point rejected")
+                          : fmt::format("rejects {} (still in the fit; --snoop removes them)",
+                                        fmt::join(flagged, " ")),
+          removed.empty() ? std::string()
+                          : fmt::format(" (after removing {})", fmt::join(removed, " ")));
     } else {
       out +=
           "  (no a-priori sigmas: the global test and the w-test are not meaningful; give sigma "
           "columns or --sigma)\n";
     }
-  }
-  if (r.snooping) {
-    out += fmt::format("  data snooping: {} removal(s)\n", r.snooping->removals.size());
-  }
-  if (r.ransac) {
-    out +=
-        fmt::format("  RANSAC: {} inliers, {} samples (bound {}), seed {}\n", r.ransac->num_inliers,
-                    r.ransac->iterations, r.ransac->required_iterations, r.ransac->seed);
-  }
-  for (const PointResidual& p : r.points) {
-    if (!p.rejected) continue;
-    out += p.removal_order > 0
-               ? fmt::format("  rejected: {} (removal {}, test statistic {:.2f} > {:.2f})\n", p.id,
-                             p.removal_order, p.removal_statistic, p.removal_critical)
-               : fmt::format("  rejected: {} (outside the RANSAC threshold)\n", p.id);
   }
 }
 
@@ -176,6 +192,7 @@ nlohmann::json adjustment_json(const SolveReport& r) {
   j["model"] = transform_model_name(f.transform.model);
   j["loss"] = {{"type", loss_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
   j["apriori_sigmas"] = r.apriori_sigmas;
+  j["num_points"] = r.fitted_count();
   j["certificate"] = to_json(f.certificate);
   if (f.transform.model == TransformModel::kAffine) {
     j["linear"] = to_json(f.transform.affine.linear);
@@ -218,7 +235,13 @@ nlohmann::json adjustment_json(const SolveReport& r) {
     }
     j["statistics"] = s;
   }
-  if (r.snooping) j["snooping"] = {{"removals", r.snooping->removals.size()}};
+  if (r.snooping) {
+    std::vector<std::string> removed(r.snooping->removals.size());
+    for (const PointResidual& p : r.points) {
+      if (p.removal_order > 0) removed[static_cast<std::size_t>(p.removal_order - 1)] = p.id;
+    }
+    j["snooping"] = {{"removals", r.snooping->removals.size()}, {"removed_ids", removed}};
+  }
   if (r.ransac) {
     j["ransac"] = {{"inliers", r.ransac->num_inliers},
                    {"iterations", r.ransac->iterations},
@@ -231,24 +254,106 @@ nlohmann::json adjustment_json(const SolveReport& r) {
 
 }  // namespace
 
-std::string format_text_report(const SolveReport& r) {
+namespace {
+
+// The parameters of one transform (the final one, or the closed form as its initial estimate).
+void transform_text(std::string& out, const SolveReport& r, const SimilarityTransform& t,
+                    const AffineTransform& a, bool proj) {
+  if (orthogonal_kind(r)) {
+    // ppm is the unit of a Helmert scale near 1; for a model's arbitrary scale it means nothing.
+    out += std::abs(t.scale - 1.0) < 0.01
+               ? fmt::format("  scale        {:.12f}   (s - 1 = {:.3f} ppm)\n", t.scale,
+                             (t.scale - 1.0) * 1e6)
+               : fmt::format("  scale        {:.12f}\n", t.scale);
+    for (int i = 0; i < 3; ++i) {
+      out += fmt::format("  {:<12} {:>16.12f} {:>16.12f} {:>16.12f}\n", i == 0 ? "rotation R" : "",
+                         t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2));
+    }
+    if (t.rotation.determinant() > 0.0) {
+      const Eigen::Quaterniond qu = quaternion_from_rotation(t.rotation);
+      const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(t.rotation);
+      out += fmt::format("  quaternion   w {:.12f}  x {:.12f}  y {:.12f}  z {:.12f}\n", qu.w(),
+                         qu.x(), qu.y(), qu.z());
+      out += fmt::format(
+          "  omega phi kappa  {:.8f} {:.8f} {:.8f} deg   (R = Rx(omega) Ry(phi) Rz(kappa))\n",
+          opk.omega * kRadToDeg, opk.phi * kRadToDeg, opk.kappa * kRadToDeg);
+    } else {
+      out += "  det R = -1: a reflection, no quaternion or omega-phi-kappa\n";
+    }
+    out += fmt::format("  translation  {:.4f} {:.4f} {:.4f} {}\n", t.translation(0),
+                       t.translation(1), t.translation(2), unit_name(r));
+  } else {
+    for (int i = 0; i < 3; ++i) {
+      out += fmt::format("  {:<12} {:>16.12f} {:>16.12f} {:>16.12f}\n", i == 0 ? "A" : "",
+                         a.linear(i, 0), a.linear(i, 1), a.linear(i, 2));
+    }
+    out += fmt::format("  translation  {:.4f} {:.4f} {:.4f} {}\n", a.translation(0),
+                       a.translation(1), a.translation(2), unit_name(r));
+  }
+  if (!proj) return;
+  for (HelmertConvention c :
+       {HelmertConvention::kPositionVector, HelmertConvention::kCoordinateFrame}) {
+    if (auto step = proj_step(r, t, c)) out += fmt::format("  PROJ         {}\n", *step);
+  }
+}
+
+// What the final transform is, in words: "the closed form" or "a least-squares adjustment ...".
+std::string final_origin(const SolveReport& r) {
+  if (!r.refinement) return fmt::format("closed form {}", method_name(r.method));
+  std::string how =
+      r.snooping ? "data snooping, then a least-squares adjustment"
+      : r.ransac ? "RANSAC, then a least-squares adjustment"
+      : r.request.adjustment.loss.type != LossType::kSquared
+          ? fmt::format("robust ({}) adjustment", loss_name(r.request.adjustment.loss.type))
+          : "least-squares adjustment";
+  return fmt::format("{} on {} points", how, r.fitted_count());
+}
+
+std::string initial_point_set(const SolveReport& r) {
+  const std::vector<std::string> later = r.rejected_ids();
+  return fmt::format("all {} control points{}", r.estimate.diagnostics.num_points,
+                     later.empty()
+                         ? std::string()
+                         : fmt::format(", {} included (rejected later)", fmt::join(later, " ")));
+}
+
+std::string text_head(const SolveReport& r) {
   const SolveRequest& q = r.request;
   std::string out;
   out += fmt::format("georient solve\n  model    {} ({})\n  control  {} ({})\n", q.model_path,
                      to_string(q.model_frame), q.control_path, to_string(q.control_frame));
   out += fmt::format("  fit in   {}\n", to_string(r.fit_frame));
-  out += fmt::format("  method   {} ({} transform{})\n", method_name(r.method),
+  out += r.unit == LengthUnit::kUnknown
+             ? std::string(
+                   "  units    unknown (a local control frame: say --units m, ft or "
+                   "usft); lengths below are in control-file units\n")
+             : fmt::format("  units    {}\n", unit_name(r));
+  out += fmt::format("  method   {} ({} transform{}){}\n", method_name(r.method),
                      transform_kind_name(q.kind),
                      q.kind == TransformKind::kSimilarity
                          ? std::string(", ") + scale_mode_name(q.scale_mode) + " scale"
-                         : std::string());
+                         : std::string(),
+                     r.refinement ? "; final transform: " + final_origin(r) : std::string());
   const Diagnostics& d = r.estimate.diagnostics;
-  out +=
-      fmt::format("  points   {} control, {} check; weights {}\n",
-                  r.control_summary.count ? r.control_summary.count : d.num_points,
-                  r.check_summary.count, q.weighting == Weighting::kSigma ? "1/sigma^2" : "unit");
+  const std::vector<std::string> rejected = r.rejected_ids();
+  if (r.points.empty()) {
+    out += fmt::format("  points   {} control, {} check\n", d.num_points, q.check_ids.size());
+  } else if (rejected.empty()) {
+    out +=
+        fmt::format("  points   {} control, {} check\n", r.fitted_count(), r.check_summary.count);
+  } else {
+    out += fmt::format("  points   {} control ({} in the final fit; rejected: {}), {} check\n",
+                       r.fitted_count() + static_cast<int>(rejected.size()), r.fitted_count(),
+                       fmt::join(rejected, " "), r.check_summary.count);
+  }
+  out += fmt::format("  weights  {}{}\n", weights_description(r),
+                     r.refinement && r.apriori_sigmas
+                         ? std::string("; the closed form: ") +
+                               (q.weighting == Weighting::kSigma ? "1/sigma^2" : "unit")
+                         : std::string());
   out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.reason);
   if (!r.adjustment_error.empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error);
+  for (const std::string& w : r.warnings) out += fmt::format("  WARNING  {}\n", w);
   if (!r.only_in_model.empty()) {
     out += fmt::format("  not in control ({}, unused): {}\n", r.only_in_model.size(),
                        fmt::join(r.only_in_model, " "));
@@ -257,51 +362,30 @@ std::string format_text_report(const SolveReport& r) {
     out += fmt::format("  not in model ({}, unused): {}\n", r.only_in_control.size(),
                        fmt::join(r.only_in_control, " "));
   }
+  return out;
+}
 
+}  // namespace
+
+void write_text_report(std::ostream& os, const SolveReport& r) {
+  const char* u = unit_name(r);
+  os << text_head(r);
   if (r.ok()) {
-    if (orthogonal_kind(r)) {
-      const SimilarityTransform& t = r.estimate.similarity;
-      out += "\nTransform  fit = s * R * model + t\n";
-      // ppm is the unit of a Helmert scale near 1; for a model's arbitrary scale it means nothing.
-      out += std::abs(t.scale - 1.0) < 0.01
-                 ? fmt::format("  scale        {:.12f}   (s - 1 = {:.3f} ppm)\n", t.scale,
-                               (t.scale - 1.0) * 1e6)
-                 : fmt::format("  scale        {:.12f}\n", t.scale);
-      for (int i = 0; i < 3; ++i) {
-        out +=
-            fmt::format("  {:<12} {:>16.12f} {:>16.12f} {:>16.12f}\n", i == 0 ? "rotation R" : "",
-                        t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2));
-      }
-      if (t.rotation.determinant() > 0.0) {
-        const Eigen::Quaterniond qu = quaternion_from_rotation(t.rotation);
-        const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(t.rotation);
-        out += fmt::format("  quaternion   w {:.12f}  x {:.12f}  y {:.12f}  z {:.12f}\n", qu.w(),
-                           qu.x(), qu.y(), qu.z());
-        out += fmt::format(
-            "  omega phi kappa  {:.8f} {:.8f} {:.8f} deg   (R = Rx(omega) Ry(phi) Rz(kappa))\n",
-            opk.omega * kRadToDeg, opk.phi * kRadToDeg, opk.kappa * kRadToDeg);
-      } else {
-        out += "  det R = -1: a reflection, no quaternion or omega-phi-kappa\n";
-      }
-      out += fmt::format("  translation  {:.4f} {:.4f} {:.4f}\n", t.translation(0),
-                         t.translation(1), t.translation(2));
-    } else {
-      const AffineTransform& a = r.estimate.affine;
-      out += "\nTransform  fit = A * model + t\n";
-      for (int i = 0; i < 3; ++i) {
-        out += fmt::format("  {:<12} {:>16.12f} {:>16.12f} {:>16.12f}\n", i == 0 ? "A" : "",
-                           a.linear(i, 0), a.linear(i, 1), a.linear(i, 2));
-      }
-      out += fmt::format("  translation  {:.4f} {:.4f} {:.4f}\n", a.translation(0),
-                         a.translation(1), a.translation(2));
+    std::string out;
+    out += fmt::format(
+        "\nTransform  {}   (final: {}; used for the residuals and the transform "
+        "file)\n",
+        orthogonal_kind(r) ? "fit = s * R * model + t" : "fit = A * model + t", final_origin(r));
+    transform_text(out, r, r.final_similarity(), r.fit_from_model(), true);
+    if (r.refinement) {
+      out += fmt::format("\nInitial estimate  closed form {} on {}, {} weights\n",
+                         method_name(r.method), initial_point_set(r),
+                         r.request.weighting == Weighting::kSigma ? "1/sigma^2" : "unit");
+      transform_text(out, r, r.estimate.similarity, r.estimate.affine, false);
     }
-    for (HelmertConvention c :
-         {HelmertConvention::kPositionVector, HelmertConvention::kCoordinateFrame}) {
-      if (auto step = proj_step(r, c)) out += fmt::format("  PROJ         {}\n", *step);
-    }
-
     adjustment_text(out, r);
-    out += fmt::format("\nResiduals  v = control - fitted model, m ({})\n", axis_names(r));
+    out += fmt::format("\nResiduals  v = control - fitted model (final transform), {} ({})\n", u,
+                       axis_names(r));
     const bool tests = std::any_of(r.points.begin(), r.points.end(),
                                    [](const PointResidual& p) { return p.w_max.has_value(); });
     const bool loo = !r.leave_one_out.empty();
@@ -310,6 +394,8 @@ std::string format_text_report(const SolveReport& r) {
     if (tests) out += fmt::format(" {:>7} {:>6}", "|w|max", "r_i");
     if (loo) out += fmt::format(" {:>9}", "LOO 3-D");
     out += "\n";
+    os << out;
+    out.clear();
     for (const PointResidual& p : r.points) {
       out += fmt::format("  {:<12} {:<8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}", p.id,
                          use_name(p), p.residual_enu(0), p.residual_enu(1), p.residual_enu(2),
@@ -323,118 +409,210 @@ std::string format_text_report(const SolveReport& r) {
                                   : fmt::format(" {:>9}", "-");
       }
       out += "\n";
+      if (out.size() > 65536) {  // stream: a million points need no million-line string
+        os << out;
+        out.clear();
+      }
     }
-    out += fmt::format("\nRMS (m)       n  {:>8} {:>8} {:>8}   {:>8} {:>8} {:>8}\n", "v1", "v2",
+    out += fmt::format("\nRMS ({})       n  {:>8} {:>8} {:>8}   {:>8} {:>8} {:>8}\n", u, "v1", "v2",
                        "v3", "horiz", "vert", "3-D");
     summary_lines(out, "control", r.control_summary);
     summary_lines(out, "check", r.check_summary);
-    out += fmt::format("  largest residual: {} {:.4f} m (control)\n", r.control_summary.largest_id,
-                       r.control_summary.largest);
+    out += fmt::format("  largest residual: {} {:.4f} {} (control)\n", r.control_summary.largest_id,
+                       r.control_summary.largest, u);
     if (r.check_summary.count > 0) {
-      out += fmt::format("  largest residual: {} {:.4f} m (check)\n", r.check_summary.largest_id,
-                         r.check_summary.largest);
+      out += fmt::format("  largest residual: {} {:.4f} {} (check)\n", r.check_summary.largest_id,
+                         r.check_summary.largest, u);
     }
+    os << out;
   }
 
-  out += "\nDiagnostics\n";
+  const Diagnostics& d = r.diagnostics();
+  std::string out;
+  out += r.final_diagnostics
+             ? fmt::format("\nDiagnostics (the {} points of the final fit)\n", d.num_points)
+             : fmt::format("\nDiagnostics ({} points)\n", d.num_points);
   out += fmt::format("  model extent (RMS, principal axes)   {:.4g} {:.4g} {:.4g}\n",
                      d.source_extent(0), d.source_extent(1), d.source_extent(2));
-  out += fmt::format("  control extent (RMS, principal axes) {:.4g} {:.4g} {:.4g}\n",
-                     d.target_extent(0), d.target_extent(1), d.target_extent(2));
+  out += fmt::format("  control extent (RMS, principal axes) {:.4g} {:.4g} {:.4g} {}\n",
+                     d.target_extent(0), d.target_extent(1), d.target_extent(2), u);
   out += fmt::format("  singular values of M / W             {:.4g} {:.4g} {:.4g}\n",
                      d.cross_singular_values(0), d.cross_singular_values(1),
                      d.cross_singular_values(2));
   out += fmt::format("  sign det M {}, uniqueness gap {:.3g}, model condition {:.3g}\n",
                      d.cross_det_sign, d.uniqueness_gap, d.source_condition);
-  return out;
+  os << out;
 }
 
-std::string format_json_report(const SolveReport& r) {
+std::string format_text_report(const SolveReport& r) {
+  std::ostringstream os;
+  write_text_report(os, r);
+  return os.str();
+}
+
+namespace {
+
+nlohmann::json diagnostics_json(const Diagnostics& d) {
+  using nlohmann::json;
+  return {{"num_points", d.num_points},
+          {"weight_sum", d.weight_sum},
+          {"source_extent", to_json(d.source_extent)},
+          {"target_extent", to_json(d.target_extent)},
+          {"cross_singular_values", to_json(d.cross_singular_values)},
+          {"cross_det_sign", d.cross_det_sign},
+          {"uniqueness_gap", d.uniqueness_gap},
+          {"source_condition",
+           std::isfinite(d.source_condition) ? json(d.source_condition) : json(nullptr)}};
+}
+
+nlohmann::json transform_json(const SolveReport& r, const SimilarityTransform& s,
+                              const AffineTransform& a) {
+  using nlohmann::json;
+  json t;
+  t["convention"] = orthogonal_kind(r) ? "fit = s*R*model + t" : "fit = A*model + t";
+  if (orthogonal_kind(r)) {
+    t["scale"] = s.scale;
+    if (std::abs(s.scale - 1.0) < 0.01) t["scale_ppm"] = (s.scale - 1.0) * 1e6;  // Helmert scales
+    t["rotation"] = to_json(s.rotation);
+    if (s.rotation.determinant() > 0.0) {
+      const Eigen::Quaterniond qu = quaternion_from_rotation(s.rotation);
+      const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(s.rotation);
+      t["quaternion_wxyz"] = {qu.w(), qu.x(), qu.y(), qu.z()};
+      t["omega_phi_kappa_deg"] = {opk.omega * kRadToDeg, opk.phi * kRadToDeg,
+                                  opk.kappa * kRadToDeg};
+    }
+    t["translation"] = to_json(s.translation);
+  } else {
+    t["linear"] = to_json(a.linear);
+    t["translation"] = to_json(a.translation);
+  }
+  for (HelmertConvention c :
+       {HelmertConvention::kPositionVector, HelmertConvention::kCoordinateFrame}) {
+    if (auto step = proj_step(r, s, c)) t["proj_helmert"][helmert_convention_name(c)] = *step;
+  }
+  return t;
+}
+
+nlohmann::json point_json(const PointResidual& p) {
+  nlohmann::json pj = {{"id", p.id},
+                       {"use", p.check ? "check" : "control"},
+                       {"weight", p.weight},
+                       {"model_line", p.model_line},
+                       {"control_line", p.control_line},
+                       {"model", to_json(p.model)},
+                       {"control_fit_frame", to_json(p.control)},
+                       {"fitted_fit_frame", to_json(p.fitted)},
+                       {"residual_fit_frame", to_json(p.residual_fit)},
+                       {"residual_enu", to_json(p.residual_enu)},
+                       {"horizontal", p.horizontal()},
+                       {"norm_3d", p.norm()},
+                       {"rejected", p.rejected}};
+  if (p.w_max) pj["w_max"] = *p.w_max;
+  if (p.w_max) pj["w_rejected"] = p.w_rejected;
+  if (p.redundancy) pj["redundancy_number"] = *p.redundancy;
+  if (p.loo_residual_enu) pj["loo_residual_enu"] = to_json(*p.loo_residual_enu);
+  if (p.removal_order > 0) {
+    pj["removal"] = {{"order", p.removal_order},
+                     {"statistic", p.removal_statistic},
+                     {"critical", p.removal_critical}};
+  }
+  return pj;
+}
+
+// The report without its `points` (streamed separately, see write_json_report).
+nlohmann::json report_json_without_points(const SolveReport& r) {
   using nlohmann::json;
   const SolveRequest& q = r.request;
-  const Diagnostics& d = r.estimate.diagnostics;
   json j;
-  j["georient_report"] = 1;
+  j["georient_report"] = 2;
   j["model"] = {{"path", q.model_path}, {"frame", to_string(q.model_frame)}};
   j["control"] = {{"path", q.control_path}, {"frame", to_string(q.control_frame)}};
   j["fit_frame"] = to_string(r.fit_frame);
+  j["unit"] = unit_name(r);
   j["kind"] = transform_kind_name(q.kind);
   j["method"] = method_name(r.method);
   j["scale_mode"] = q.kind == TransformKind::kSimilarity ? scale_mode_name(q.scale_mode) : "fixed";
-  j["weighting"] = q.weighting == Weighting::kSigma ? "sigma" : "unit";
+  j["weighting"] = weighting_name(r);
   j["status"] = status_name(r.estimate.status);
   j["usable"] = r.ok();
   j["reason"] = r.estimate.reason;
   if (!r.adjustment_error.empty()) j["adjustment_error"] = r.adjustment_error;
+  j["warnings"] = r.warnings;
   j["only_in_model"] = r.only_in_model;
   j["only_in_control"] = r.only_in_control;
   j["check_ids"] = q.check_ids;
-  j["diagnostics"] = {
-      {"num_points", d.num_points},
-      {"weight_sum", d.weight_sum},
-      {"source_extent", to_json(d.source_extent)},
-      {"target_extent", to_json(d.target_extent)},
-      {"cross_singular_values", to_json(d.cross_singular_values)},
-      {"cross_det_sign", d.cross_det_sign},
-      {"uniqueness_gap", d.uniqueness_gap},
-      {"source_condition",
-       std::isfinite(d.source_condition) ? json(d.source_condition) : json(nullptr)}};
+  j["diagnostics"] = diagnostics_json(r.diagnostics());
   if (r.ok()) {
-    json t;
-    t["convention"] = orthogonal_kind(r) ? "fit = s*R*model + t" : "fit = A*model + t";
-    if (orthogonal_kind(r)) {
-      const SimilarityTransform& s = r.estimate.similarity;
-      t["scale"] = s.scale;
-      if (std::abs(s.scale - 1.0) < 0.01) t["scale_ppm"] = (s.scale - 1.0) * 1e6;  // Helmert scales
-      t["rotation"] = to_json(s.rotation);
-      if (s.rotation.determinant() > 0.0) {
-        const Eigen::Quaterniond qu = quaternion_from_rotation(s.rotation);
-        const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(s.rotation);
-        t["quaternion_wxyz"] = {qu.w(), qu.x(), qu.y(), qu.z()};
-        t["omega_phi_kappa_deg"] = {opk.omega * kRadToDeg, opk.phi * kRadToDeg,
-                                    opk.kappa * kRadToDeg};
-      }
-      t["translation"] = to_json(s.translation);
-    } else {
-      t["linear"] = to_json(r.estimate.affine.linear);
-      t["translation"] = to_json(r.estimate.affine.translation);
-    }
-    for (HelmertConvention c :
-         {HelmertConvention::kPositionVector, HelmertConvention::kCoordinateFrame}) {
-      if (auto step = proj_step(r, c)) t["proj_helmert"][helmert_convention_name(c)] = *step;
-    }
+    json t = transform_json(r, r.final_similarity(), r.fit_from_model());
+    t["estimated_by"] = r.refinement ? "adjustment" : "closed_form";
     j["transform"] = t;
-    json pts = json::array();
-    for (const PointResidual& p : r.points) {
-      pts.push_back({{"id", p.id},
-                     {"use", p.check ? "check" : "control"},
-                     {"weight", p.weight},
-                     {"model_line", p.model_line},
-                     {"control_line", p.control_line},
-                     {"model", to_json(p.model)},
-                     {"control_fit_frame", to_json(p.control)},
-                     {"fitted_fit_frame", to_json(p.fitted)},
-                     {"residual_fit_frame", to_json(p.residual_fit)},
-                     {"residual_enu", to_json(p.residual_enu)},
-                     {"horizontal", p.horizontal()},
-                     {"norm_3d", p.norm()},
-                     {"rejected", p.rejected}});
-      json& pj = pts.back();
-      if (p.w_max) pj["w_max"] = *p.w_max;
-      if (p.redundancy) pj["redundancy_number"] = *p.redundancy;
-      if (p.loo_residual_enu) pj["loo_residual_enu"] = to_json(*p.loo_residual_enu);
-      if (p.removal_order > 0) {
-        pj["removal"] = {{"order", p.removal_order},
-                         {"statistic", p.removal_statistic},
-                         {"critical", p.removal_critical}};
-      }
+    if (r.refinement) {
+      j["initial_estimate"] = {
+          {"method", method_name(r.method)},
+          {"num_points", r.estimate.diagnostics.num_points},
+          {"rejected_later", r.rejected_ids()},
+          {"weighting", q.weighting == Weighting::kSigma ? "sigma" : "unit"},
+          {"diagnostics", diagnostics_json(r.estimate.diagnostics)},
+          {"transform", transform_json(r, r.estimate.similarity, r.estimate.affine)}};
     }
-    j["points"] = pts;
     if (r.certificate) j["certificate"] = to_json(*r.certificate);
     if (r.refinement) j["adjustment"] = adjustment_json(r);
     j["summary"] = {{"control", to_json(r.control_summary)}, {"check", to_json(r.check_summary)}};
   }
-  return j.dump(2) + "\n";
+  return j;
+}
+
+// nlohmann's dump(2) of a value nested `depth` spaces deep: the value's own dump with every line
+// after the first indented by `depth` (strings never hold a raw newline: it is escaped).
+void write_nested(std::ostream& out, const nlohmann::json& v, int depth) {
+  const std::string s = v.dump(2);
+  const std::string pad(static_cast<std::size_t>(depth), ' ');
+  std::size_t from = 0;
+  for (std::size_t nl = s.find('\n'); nl != std::string::npos; nl = s.find('\n', from)) {
+    out.write(s.data() + from, static_cast<std::streamsize>(nl + 1 - from));
+    out << pad;
+    from = nl + 1;
+  }
+  out.write(s.data() + from, static_cast<std::streamsize>(s.size() - from));
+}
+
+}  // namespace
+
+void write_json_report(std::ostream& out, const SolveReport& r) {
+  const nlohmann::json j = report_json_without_points(r);
+  const bool with_points = r.ok();
+  bool first = true, points_done = !with_points;
+  auto key = [&](const std::string& k) {
+    out << (first ? "{\n  " : ",\n  ") << nlohmann::json(k).dump() << ": ";
+    first = false;
+  };
+  auto points = [&] {  // one small tree per point: the array is never held whole
+    key("points");
+    if (r.points.empty()) {
+      out << "[]";
+    } else {
+      out << "[\n    ";
+      for (std::size_t i = 0; i < r.points.size(); ++i) {
+        if (i > 0) out << ",\n    ";
+        write_nested(out, point_json(r.points[i]), 4);
+      }
+      out << "\n  ]";
+    }
+    points_done = true;
+  };
+  for (auto it = j.begin(); it != j.end(); ++it) {  // keys in nlohmann's (sorted) order
+    if (!points_done && it.key() > "points") points();
+    key(it.key());
+    write_nested(out, it.value(), 2);
+  }
+  if (!points_done) points();
+  out << "\n}\n";
+}
+
+std::string format_json_report(const SolveReport& r) {
+  std::ostringstream os;
+  write_json_report(os, r);
+  return os.str();
 }
 
 }  // namespace georient

@@ -1,7 +1,10 @@
 #include "georient/workflow.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <set>
 
 #include "georient/error.hpp"
@@ -45,6 +48,16 @@ Eigen::Vector3d model_cartesian(const Frame& frame, const Eigen::Vector3d& x) {
   return frame.kind == FrameKind::kGeodetic ? to_ecef(frame, x) : x;
 }
 
+// Now, UTC, ISO 8601 to the second.
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
 Method default_method(TransformKind kind) {
   return kind == TransformKind::kAffine ? Method::kAffine : Method::kArunSvd;
 }
@@ -71,6 +84,62 @@ std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name) 
     if (name == fit_frame_choice_name(c)) return c;
   }
   return std::nullopt;
+}
+
+const char* length_unit_name(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::kUnknown:
+      return "units";
+    case LengthUnit::kMetre:
+      return "m";
+    case LengthUnit::kFoot:
+      return "ft";
+    case LengthUnit::kUsSurveyFoot:
+      return "usft";
+  }
+  return "units";
+}
+
+std::optional<LengthUnit> length_unit_from_name(std::string_view name) {
+  for (LengthUnit u : {LengthUnit::kMetre, LengthUnit::kFoot, LengthUnit::kUsSurveyFoot}) {
+    if (name == length_unit_name(u)) return u;
+  }
+  return std::nullopt;
+}
+
+int SolveReport::fitted_count() const {
+  return static_cast<int>(std::count_if(points.begin(), points.end(), [](const PointResidual& p) {
+    return !p.check && !p.rejected;
+  }));
+}
+
+std::vector<std::string> SolveReport::rejected_ids() const {
+  std::vector<std::string> ids;
+  for (const PointResidual& p : points) {
+    if (p.rejected) ids.push_back(p.id);
+  }
+  return ids;
+}
+
+const char* weighting_name(const SolveReport& r) {
+  // An adjustment with a-priori sigmas weights by full covariances, whatever --weights said.
+  if (r.refinement && r.apriori_sigmas) return "covariance";
+  return r.request.weighting == Weighting::kSigma ? "sigma" : "unit";
+}
+
+std::string weights_description(const SolveReport& r) {
+  if (r.refinement && r.apriori_sigmas) {
+    std::string s =
+        r.control_sigmas
+            ? "a-priori covariances from the control file's sigmas"
+            : fmt::format("a-priori sigma {:g} {} (--sigma) for every control point",
+                          r.request.adjustment.apriori_sigma_m.value_or(0.0), unit_name(r));
+    if (r.model_sigmas) s += " and the model file's (errors in both sets)";
+    return s;
+  }
+  return r.request.weighting == Weighting::kSigma
+             ? "1/sigma^2 (mean variance of the control sigmas)"
+             : "unit";
 }
 
 ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool check_points) {
@@ -125,7 +194,7 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   Observations obs;
   obs.source = source;
   obs.target = target;
-  const bool control_sigmas = all_present(matched.target_covariance);
+  const bool control_sigmas = report.control_sigmas;
   report.apriori_sigmas = control_sigmas || a.apriori_sigma_m.has_value();
   if (a.snoop && !report.apriori_sigmas) {
     throw Error(req.control_path +
@@ -155,7 +224,7 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   } else {
     obs.weights = weights;
   }
-  if (all_present(matched.source_covariance)) {  // errors in both sets: model sigmas, model units
+  if (report.model_sigmas) {  // errors in both sets: model sigmas, model units
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Matrix3d c = *matched.source_covariance[static_cast<std::size_t>(i)];
       if (req.model_frame.kind == FrameKind::kGeodetic) {
@@ -218,6 +287,12 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
 }  // namespace
 
 SolveReport run_solve(const SolveRequest& req) {
+  if (req.control_frame.kind != FrameKind::kLocal && req.local_unit != LengthUnit::kUnknown &&
+      req.local_unit != LengthUnit::kMetre) {
+    throw Error(std::string("--units ") + length_unit_name(req.local_unit) +
+                ": the control frame '" + to_string(req.control_frame) +
+                "' is Earth-tied, in metres");
+  }
   if (req.kind == TransformKind::kAffine && req.method && *req.method != Method::kAffine) {
     throw Error(std::string("--kind affine needs --method affine, not ") +
                 method_name(*req.method));
@@ -233,6 +308,9 @@ SolveReport run_solve(const SolveRequest& req) {
   SolveReport report;
   report.request = req;
   report.method = req.method.value_or(default_method(req.kind));
+  report.created_utc = utc_now();
+  report.control_sigmas = all_present(matched.target_covariance);
+  report.model_sigmas = all_present(matched.source_covariance);
   report.only_in_model = matched.only_in_source;
   report.only_in_control = matched.only_in_target;
 
@@ -276,6 +354,7 @@ SolveReport run_solve(const SolveRequest& req) {
   report.fit_frame =
       tied && fit_ecef.cols() == 0 ? req.control_frame : choose_fit_frame(req, fit_ecef);
   const Frame& fit = report.fit_frame;
+  report.unit = fit.kind == FrameKind::kLocal ? req.local_unit : LengthUnit::kMetre;
   std::optional<LocalTangentFrame> fit_enu;
   if (fit.kind == FrameKind::kEnu) fit_enu.emplace(fit);
 
@@ -339,6 +418,22 @@ SolveReport run_solve(const SolveRequest& req) {
       report.refinement && report.refinement->statistics && report.refinement->statistics->usable
           ? &*report.refinement->statistics
           : nullptr;
+  if (std::find(rejected.begin(), rejected.end(), true) != rejected.end()) {
+    // The geometry of the final point set: the closed form's diagnostics on the kept points.
+    Eigen::VectorXd kept = weights;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (rejected[static_cast<std::size_t>(i)]) kept(i) = 0.0;
+    }
+    report.final_diagnostics = solve(report.method, source, target, kept, options).diagnostics;
+  }
+  if (stats && report.apriori_sigmas && (stats->sigma0 < 0.05 || stats->sigma0 > 20.0)) {
+    // sigma0 = RMS of the whitened residuals: 1000 times off is mm given as m or vice versa.
+    report.warnings.push_back(fmt::format(
+        "sigma0 = {:.3g}: the residuals are about {:.3g} times {} than the a-priori sigmas say; "
+        "the sigmas may be in the wrong unit (mm vs m?)",
+        stats->sigma0, stats->sigma0 < 1.0 ? 1.0 / stats->sigma0 : stats->sigma0,
+        stats->sigma0 < 1.0 ? "smaller" : "larger"));
+  }
   // A residual vector in the fit frame, into the horizon of point i itself: back to an ECEF
   // vector, then its own ENU axes (local and grid fits keep their axes: x, y horizontal).
   auto to_enu = [&](Eigen::Index i, const Eigen::Vector3d& v) -> Eigen::Vector3d {
@@ -366,6 +461,7 @@ SolveReport run_solve(const SolveRequest& req) {
     if (stats && stats->points[k].used) {
       r.w_max = stats->points[k].w_max;
       r.redundancy = stats->points[k].redundancy_number;
+      r.w_rejected = stats->points[k].rejected;
     }
     if (report.snooping) {
       const auto& removals = report.snooping->removals;

@@ -68,7 +68,7 @@ foreach(frame geodetic utm32n ecef)
   set(_out ${_work}/sample_${frame})
   cli_case(sample.${frame}.solve SETUP cli_sample_${frame}
     ARGS --exit 0 --stdout "status +ok" --stdout "GCP07" --stdout "largest residual: GCP07"
-    --file-regex ${_out}.report.json "\"georient_report\": 1"
+    --file-regex ${_out}.report.json "\"georient_report\": 2"
     --file-regex ${_out}.transform.json "\"georient_transform\": 1"
     -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_${frame}.csv --control-frame ${_cf}
     --check CP1,CP2,CP3 --json ${_out}.report.json --transform-out ${_out}.transform.json)
@@ -309,3 +309,4 @@ foreach(sig TERM INT)
   set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
+include(report.cmake)

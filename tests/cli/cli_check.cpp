@@ -68,7 +68,7 @@ int check_report(int argc, char** argv) {
     std::cerr << "cli_check: " << argv[2] << ": " << e.what() << '\n';
     return 1;
   }
-  expect(j.value("georient_report", 0) == 1, "georient_report == 1");
+  expect(j.value("georient_report", 0) == 2, "georient_report == 2");
   expect(j.value("status", "") == "ok", "status == \"ok\" (got " + j.value("status", "?") + ")");
   expect(j.value("usable", false), "usable == true");
   if (!j.contains("transform") || !j.contains("points")) {

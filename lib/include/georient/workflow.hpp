@@ -25,6 +25,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,20 @@ enum class FitFrameChoice {
 /// "auto", "enu", "ecef", "control"; and the inverse (std::nullopt when unknown).
 const char* fit_frame_choice_name(FitFrameChoice choice);
 std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name);
+
+/// The length unit of a frame's coordinates. Earth-tied frames (geodetic heights, ECEF, UTM/UPS,
+/// ENU) are in metres; a local frame's unit is whatever its file was measured in, unknown unless
+/// the user says (`solve --units`). Reports print "m", "ft", "usft", or "units" when unknown.
+enum class LengthUnit {
+  kUnknown,       ///< a local frame whose unit nobody stated: reports say "units"
+  kMetre,         ///< m
+  kFoot,          ///< international foot, 0.3048 m exactly
+  kUsSurveyFoot,  ///< US survey foot, 1200/3937 m
+};
+
+/// "units", "m", "ft", "usft"; and the inverse for "m", "ft", "usft" (std::nullopt otherwise).
+const char* length_unit_name(LengthUnit unit);
+std::optional<LengthUnit> length_unit_from_name(std::string_view name);
 
 /// How control points are weighted in the closed form.
 enum class Weighting {
@@ -94,6 +109,12 @@ struct SolveRequest {
   /// Certify the closed form: refine it with Ceres on the same (scalar-weighted) problem and
   /// report cost and gradient before and after (OptimalityCertificate).
   bool certify = true;
+  /// The unit of a local control frame (`--units`); kUnknown says nothing. Earth-tied control is
+  /// in metres: anything but kUnknown or kMetre with it is an Error.
+  LengthUnit local_unit = LengthUnit::kUnknown;
+  /// The command line that asked for the job, arguments already shell-quoted, for the HTML
+  /// report's header; empty when the job did not come from a command line.
+  std::string command_line;
 };
 
 /// One point's residual.
@@ -103,6 +124,9 @@ struct PointResidual {
   double weight = 0.0;          ///< its weight in the fit (0 for check points and rejected points)
   bool rejected = false;        ///< a control point removed by data snooping or RANSAC
   std::optional<double> w_max;  ///< largest |w| of Baarda's test (refinement only)
+  /// The final adjustment's w-test rejects it (it still takes part in that fit: only --snoop
+  /// removes points).
+  bool w_rejected = false;
   std::optional<double> redundancy;  ///< redundancy number r_i in [0, 3] (refinement only)
   std::optional<Eigen::Vector3d> loo_residual_enu;  ///< leave-one-out residual (dE, dN, dU)
   int removal_order = 0;           ///< 1, 2, ...: when data snooping removed it (0: not removed)
@@ -133,11 +157,31 @@ struct ResidualSummary {
 ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool check_points);
 
 /// The result of a solve job.
+///
+/// The FINAL transform (fit_from_model(), final_similarity()) is the one every residual, RMS,
+/// map and the transform file use: the adjustment's when one ran, else the closed form. With an
+/// adjustment the closed form `estimate` is only its initial estimate, computed on all control
+/// points (the ones RANSAC or snooping rejected later included).
 struct SolveReport {
   SolveRequest request;
   Method method = Method::kArunSvd;
-  Frame fit_frame;    ///< the Cartesian frame of the fit
-  Estimate estimate;  ///< closed-form result with status, reason, diagnostics
+  Frame fit_frame;  ///< the Cartesian frame of the fit
+  /// The unit of the fit frame (residuals, RMS, translation): metres for an Earth-tied fit, the
+  /// request's local_unit for a local one.
+  LengthUnit unit = LengthUnit::kMetre;
+  /// When the job ran, UTC, ISO 8601 to the second ("2026-12-15T10:12:00Z"); shown by the HTML
+  /// report only, so that the text and JSON reports of a job are reproducible.
+  std::string created_utc;
+  Estimate estimate;  ///< closed form (the initial estimate of an adjustment): status, reason
+  /// Geometry of the points of the final fit, when it is not the closed form's point set (points
+  /// were rejected): the closed form's Diagnostics computed on the kept points.
+  std::optional<Diagnostics> final_diagnostics;
+  /// What the control and model files carried: sigma columns on every point.
+  bool control_sigmas = false;
+  bool model_sigmas = false;
+  /// Warnings about the result that the user must see (each also printed on stderr by the
+  /// CLI), e.g. a sigma0 far from 1 that suggests sigmas in the wrong unit.
+  std::vector<std::string> warnings;
   /// The refinement that gives the final transform (of snooping or RANSAC when they ran).
   std::optional<RefineResult> refinement;
   std::optional<SnoopResult> snooping;
@@ -162,6 +206,13 @@ struct SolveReport {
   SimilarityTransform final_similarity() const {
     return refinement ? refinement->transform.similarity : estimate.similarity;
   }
+  /// The diagnostics of the final point set (see final_diagnostics).
+  const Diagnostics& diagnostics() const {
+    return final_diagnostics ? *final_diagnostics : estimate.diagnostics;
+  }
+  /// Control points in the final fit (not check, not rejected), and those rejected.
+  int fitted_count() const;
+  std::vector<std::string> rejected_ids() const;
   /// A usable closed form, and a usable adjustment when one was asked for.
   bool ok() const { return estimate.ok() && adjustment_error.empty(); }
   /// Why the requested adjustment failed (empty when none was asked or it worked).
@@ -177,8 +228,23 @@ TransformFile make_transform_file(const SolveReport& report);
 /// Human-readable report (what `georient solve` prints).
 std::string format_text_report(const SolveReport& report);
 
-/// JSON report; schema documented in docs/JSON_REPORT.md ("georient_report": 1).
+/// JSON report; schema documented in docs/JSON_REPORT.md ("georient_report": 2).
 std::string format_json_report(const SolveReport& report);
+
+/// The same JSON report written to `out` record by record (byte-identical to
+/// format_json_report), so that a report of millions of points needs no tree in memory.
+void write_json_report(std::ostream& out, const SolveReport& report);
+
+/// The same text report written to `out` (byte-identical to format_text_report).
+void write_text_report(std::ostream& out, const SolveReport& report);
+
+/// "m", "ft", "usft" or "units": the unit name the reports print for lengths in the fit frame.
+inline const char* unit_name(const SolveReport& report) { return length_unit_name(report.unit); }
+
+/// What weighted the final fit, in words ("unit", "a-priori covariances from the control file's
+/// sigmas", ...), and the JSON `weighting` value ("unit", "sigma", "covariance").
+std::string weights_description(const SolveReport& report);
+const char* weighting_name(const SolveReport& report);
 
 /// Maps `file`'s points (in transform.source_frame) into `output_frame`: the fitted map, then the
 /// fit frame -> output frame conversion through ECEF. Throws georient::Error when a frame
