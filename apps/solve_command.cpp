@@ -167,19 +167,24 @@ int run(const SolveArgs& a) {
   }
 
   const SolveReport report = run_solve(q);
-  // Render everything before writing anything, so a failure leaves no partial set of outputs.
-  const std::string json = a.json_out.empty() ? std::string() : format_json_report(report);
   std::string transform_json;
   if (report.ok() && !a.transform_out.empty()) {
     transform_json = transform_file_to_json(make_transform_file(report));
   }
-  std::vector<std::pair<std::string, std::string>> outputs;
-  if (!a.html_out.empty()) outputs.emplace_back(a.html_out, html_report(report));
-  if (!a.svg_out.empty()) outputs.emplace_back(a.svg_out, residual_map_svg(report));
-  if (!a.geojson_out.empty()) outputs.emplace_back(a.geojson_out, geojson(report));
-  if (!a.json_out.empty()) outputs.emplace_back(a.json_out, json);
-  if (!transform_json.empty()) outputs.emplace_back(a.transform_out, transform_json);
-  write_files_atomically(outputs);                     // all or none
+  // Every output goes to its temporary first (the JSON report streamed record by record: a
+  // million points need no string of it); only when all are written are they renamed, in order,
+  // as write_files_atomically does. A failure before that leaves every old file.
+  std::vector<std::unique_ptr<AtomicOutputFile>> files;
+  auto output = [&files](const std::string& path) -> std::ostream& {
+    files.push_back(std::make_unique<AtomicOutputFile>(path));
+    return files.back()->stream();
+  };
+  if (!a.html_out.empty()) output(a.html_out) << html_report(report);
+  if (!a.svg_out.empty()) output(a.svg_out) << residual_map_svg(report);
+  if (!a.geojson_out.empty()) output(a.geojson_out) << geojson(report);
+  if (!a.json_out.empty()) write_json_report(output(a.json_out), report);
+  if (!transform_json.empty()) output(a.transform_out) << transform_json;
+  for (auto& f : files) f->commit();                   // all or none
   if (!a.quiet) write_text_report(std::cout, report);  // streamed: no copy of a huge table
   for (const std::string& w : report.warnings)
     std::cerr << "georient solve: WARNING: " << w << '\n';

@@ -185,5 +185,64 @@ TEST(Workflow, TransformFileAndApplyRoundTrip) {
   EXPECT_THROW(apply_transform(tf, Frame::local(), model), Error);
 }
 
+TEST(Workflow, LargeJobsAreNotCertifiedAndSayWhy) {
+  // The certificate's Ceres problem costs ~1 kB per point: above the limit it is skipped, with
+  // the reason in the report; the transform is the same.
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  const SolveReport full = run_solve(q);
+  ASSERT_TRUE(full.certificate.has_value());
+  EXPECT_TRUE(full.certificate_skipped.empty());
+  q.certify_max_points = 11;  // the sample fits 12 points
+  const SolveReport big = run_solve(q);
+  ASSERT_TRUE(big.ok());
+  EXPECT_FALSE(big.certificate.has_value());
+  EXPECT_NE(big.certificate_skipped.find("12 points in the fit"), std::string::npos);
+  EXPECT_EQ(big.estimate.similarity.scale, full.estimate.similarity.scale);
+  EXPECT_NE(format_text_report(big).find("Optimality of the closed form: not certified"),
+            std::string::npos);
+  q.certify_max_points = 12;
+  EXPECT_TRUE(run_solve(q).certificate.has_value());
+}
+
+TEST(Workflow, TheFinalFitIsWhatTheReportAndTheTransformFileDescribe) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  q.adjustment.snoop = true;
+  const SolveReport r = run_solve(q);
+  ASSERT_TRUE(r.ok()) << r.adjustment_error;
+  EXPECT_EQ(r.fitted_count(), 11);
+  EXPECT_EQ(r.rejected_ids(), std::vector<std::string>{"GCP07"});
+  // Diagnostics: of the 11 kept points; the closed form's own (12 points) stay in `estimate`.
+  ASSERT_TRUE(r.final_diagnostics.has_value());
+  EXPECT_EQ(r.diagnostics().num_points, 11);
+  EXPECT_EQ(r.estimate.diagnostics.num_points, 12);
+  EXPECT_EQ(r.control_summary.count, 11);
+  // Every residual is control - final(model), and the transform file holds that same map.
+  const TransformFile t = make_transform_file(r);
+  EXPECT_EQ(t.method, "arun_svd+refined");
+  for (const PointResidual& p : r.points) {
+    const Eigen::Vector3d fitted = t.fit_from_source() * p.model;
+    EXPECT_LT((p.control - fitted - p.residual_fit).norm(), 1e-9) << p.id;
+  }
+  EXPECT_EQ(std::string(weighting_name(r)), "covariance");
+  EXPECT_EQ(r.unit, LengthUnit::kMetre);
+  // Without an adjustment the closed form is final and the weights are what --weights says.
+  const SolveReport plain = run_solve(sample_request("control_geodetic.csv", Frame::geodetic()));
+  EXPECT_FALSE(plain.final_diagnostics.has_value());
+  EXPECT_EQ(std::string(weighting_name(plain)), "unit");
+  EXPECT_EQ(weights_description(plain), "unit");
+}
+
+TEST(Workflow, UnitsAreNamedAndParsed) {
+  EXPECT_EQ(length_unit_from_name("usft"), LengthUnit::kUsSurveyFoot);
+  EXPECT_EQ(length_unit_from_name("ft"), LengthUnit::kFoot);
+  EXPECT_EQ(length_unit_from_name("m"), LengthUnit::kMetre);
+  EXPECT_FALSE(length_unit_from_name("units").has_value());  // "unknown" is not a choice
+  EXPECT_FALSE(length_unit_from_name("M").has_value());
+  EXPECT_STREQ(length_unit_name(LengthUnit::kUnknown), "units");
+  for (LengthUnit u : {LengthUnit::kMetre, LengthUnit::kFoot, LengthUnit::kUsSurveyFoot}) {
+    EXPECT_EQ(length_unit_from_name(length_unit_name(u)), u);
+  }
+}
+
 }  // namespace
 }  // namespace georient

@@ -736,6 +736,7 @@ body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #1a1a1a;
        background: #eef0ea; }
 main { max-width: 1120px; margin: 0 auto; padding: 24px 32px 48px; background: #ffffff; }
 h1 { font-size: 22px; margin: 0 0 4px; }
+h3 { font-size: 14px; margin: 18px 0 6px; }
 h2 { font-size: 16px; margin: 28px 0 8px; padding-bottom: 3px; border-bottom: 2px solid #1f5fa8; }
 p.sub { color: #555555; margin: 0 0 12px; }
 table { border-collapse: collapse; font-size: 13px; margin: 6px 0; }
@@ -1126,6 +1127,10 @@ std::string certificate_section(const SolveReport& r) {
   const OptimalityCertificate* c = r.certificate  ? &*r.certificate
                                    : r.refinement ? &r.refinement->certificate
                                                   : nullptr;
+  if (!c && !r.certificate_skipped.empty()) {
+    return "<h2>Optimality certificate of the closed form</h2>\n<p class=\"sub\">" +
+           esc(r.certificate_skipped) + ".</p>\n";
+  }
   if (!c) return {};
   std::string s = "<h2>Optimality certificate of the closed form</h2>\n";
   s += "<p class=\"sub\">Ceres started from the closed form on the same problem: a relative cost "

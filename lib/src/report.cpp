@@ -75,6 +75,9 @@ void adjustment_text(std::string& out, const SolveReport& r) {
     out += "\nOptimality of the closed form (Ceres from it, same points and weights)\n";
     certificate_text(out, "certificate", *r.certificate);
   }
+  if (!r.certificate_skipped.empty()) {
+    out += fmt::format("\nOptimality of the closed form: {}\n", r.certificate_skipped);
+  }
   if (!r.refinement) return;
   const RefineResult& f = *r.refinement;
   const AdjustmentRequest& a = r.request.adjustment;
@@ -556,6 +559,7 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
           {"transform", transform_json(r, r.estimate.similarity, r.estimate.affine)}};
     }
     if (r.certificate) j["certificate"] = to_json(*r.certificate);
+    if (!r.certificate_skipped.empty()) j["certificate_skipped"] = r.certificate_skipped;
     if (r.refinement) j["adjustment"] = adjustment_json(r);
     j["summary"] = {{"control", to_json(r.control_summary)}, {"check", to_json(r.check_summary)}};
   }

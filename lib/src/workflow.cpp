@@ -300,9 +300,25 @@ SolveReport run_solve(const SolveRequest& req) {
   if (req.kind != TransformKind::kAffine && req.method && *req.method == Method::kAffine) {
     throw Error(std::string("--method affine gives an affine transform: use --kind affine"));
   }
-  const CoordinateFile model = read_coordinate_file(req.model_path, req.model_frame);
-  const CoordinateFile control = read_coordinate_file(req.control_path, req.control_frame);
-  const Matched matched = match_by_id(model, control);
+  // The files are read, paired and their check ids validated here; their records are freed
+  // before the fit, so a million-point job does not hold every point twice (issue 13 item 7).
+  std::set<std::string> checks;
+  Matched matched = [&] {
+    const CoordinateFile model = read_coordinate_file(req.model_path, req.model_frame);
+    const CoordinateFile control = read_coordinate_file(req.control_path, req.control_frame);
+    Matched m = match_by_id(model, control);
+    // Check points: each must be a common id.
+    for (const std::string& id : req.check_ids) {
+      if (std::find(m.ids.begin(), m.ids.end(), id) == m.ids.end()) {
+        const bool in_model = model.find(id) != nullptr, in_control = control.find(id) != nullptr;
+        throw Error("check point '" + id + "' is not in both files (" + req.model_path + ": " +
+                    (in_model ? "present" : "missing") + ", " + req.control_path + ": " +
+                    (in_control ? "present" : "missing") + ")");
+      }
+      checks.insert(id);
+    }
+    return m;
+  }();
   const Eigen::Index n = static_cast<Eigen::Index>(matched.ids.size());
 
   SolveReport report;
@@ -313,18 +329,6 @@ SolveReport run_solve(const SolveRequest& req) {
   report.model_sigmas = all_present(matched.source_covariance);
   report.only_in_model = matched.only_in_source;
   report.only_in_control = matched.only_in_target;
-
-  // Check points: each must be a common id.
-  std::set<std::string> checks;
-  for (const std::string& id : req.check_ids) {
-    if (std::find(matched.ids.begin(), matched.ids.end(), id) == matched.ids.end()) {
-      const bool in_model = model.find(id) != nullptr, in_control = control.find(id) != nullptr;
-      throw Error("check point '" + id + "' is not in both files (" + req.model_path + ": " +
-                  (in_model ? "present" : "missing") + ", " + req.control_path + ": " +
-                  (in_control ? "present" : "missing") + ")");
-    }
-    checks.insert(id);
-  }
 
   // Control in ECEF where the frame is Earth-tied (for the ENU origin and per-point horizons).
   const bool tied = is_geographic(req.control_frame);
@@ -397,7 +401,14 @@ SolveReport run_solve(const SolveRequest& req) {
     throw Error("--snoop and --robust are alternatives: RANSAC already rejects the outliers");
   }
 
-  if (req.certify) {
+  const Eigen::Index fitted = static_cast<Eigen::Index>((weights.array() > 0.0).count());
+  if (req.certify && fitted > req.certify_max_points) {
+    // Ceres holds a residual block and a Jacobian row triple per point (~1 kB): not for millions.
+    report.certificate_skipped = fmt::format(
+        "not certified: {} points in the fit, the Ceres certificate runs on up to {} (it needs "
+        "about 1 kB per point)",
+        fitted, req.certify_max_points);
+  } else if (req.certify) {
     Observations plain;  // the closed form's own problem: same points, same scalar weights
     plain.source = source;
     plain.target = target;
@@ -412,6 +423,9 @@ SolveReport run_solve(const SolveRequest& req) {
   if (req.adjustment.any()) {
     adjust(req, matched, fit, source, target, weights, options, report, rejected);
   }
+  // The covariances served the adjustment; the residuals below do not need them.
+  matched.source_covariance = {};
+  matched.target_covariance = {};
 
   const AffineTransform f = report.fit_from_model();
   const AdjustmentStatistics* stats =

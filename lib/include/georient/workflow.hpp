@@ -109,6 +109,9 @@ struct SolveRequest {
   /// Certify the closed form: refine it with Ceres on the same (scalar-weighted) problem and
   /// report cost and gradient before and after (OptimalityCertificate).
   bool certify = true;
+  /// ... but only up to this many points in the fit: the Ceres problem needs about 1 kB per
+  /// point, the rest of a solve a few hundred bytes. Above it the report says why it has none.
+  Eigen::Index certify_max_points = 200000;
   /// The unit of a local control frame (`--units`); kUnknown says nothing. Earth-tied control is
   /// in metres: anything but kUnknown or kMetre with it is an Error.
   LengthUnit local_unit = LengthUnit::kUnknown;
@@ -189,6 +192,9 @@ struct SolveReport {
   std::vector<LeaveOneOutPoint> leave_one_out;  ///< one per matched point, when asked
   /// Ceres started from the closed form on the closed form's own problem: is it the optimum?
   std::optional<OptimalityCertificate> certificate;
+  /// Why there is no certificate although one was asked for (empty otherwise): more than
+  /// request.certify_max_points points in the fit.
+  std::string certificate_skipped;
   /// True when the adjustment had a-priori sigmas (file sigma columns or --sigma): only then do
   /// the chi-square and w-tests mean anything.
   bool apriori_sigmas = false;
