@@ -47,7 +47,7 @@ cli_case(report.sigma0_warning
 
 # The HTML header's command line quotes an argument the shell would split.
 cli_case(report.command_line_quoted
-  ARGS --exit 0 --file-regex "${_rep} quoted.html" "--report &#39;[^ ]*report quoted.html&#39;"
+  ARGS --exit 0 --file-regex "${_rep} quoted.html" "--report &#39.[^ ]*report quoted.html&#39."
   --file-regex "${_rep} quoted.html" "<time class=\"created\" datetime=\"[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z\">"
   --file-regex "${_rep} quoted.html" "georient [0-9]+\\.[0-9]+\\.[0-9]+"
   -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv --control-frame utm:32N
