@@ -19,6 +19,7 @@ struct IcpArgs {
   std::string source, target, method = "exact_so3", transform_out;
   int max_iterations = 50;
   double max_distance = 0.0;
+  bool write_unconverged = false;
 };
 
 void add_options(CLI::App& app, IcpArgs& a) {
@@ -35,6 +36,9 @@ void add_options(CLI::App& app, IcpArgs& a) {
                 "Ignore pairs farther apart than this (target units); default: no limit");
   s->add_option("--transform-out", a.transform_out,
                 "Write the transform file (target = T(source)) that `apply` reads");
+  s->add_flag("--write-unconverged", a.write_unconverged,
+              "Also write --transform-out when the iteration limit was reached before "
+              "convergence (the exit code stays 3)");
 }
 
 int run(const IcpArgs& a) {
@@ -51,20 +55,33 @@ int run(const IcpArgs& a) {
   const Eigen::Matrix3Xd source = read_point_cloud_xyz(a.source);
   const Eigen::Matrix3Xd target = read_point_cloud_xyz(a.target);
   const IcpResult r = icp(source, target, options);
+  // Overlap: the fraction of source points paired within --max-distance under the final
+  // transform (1 without a distance limit).
+  const double overlap =
+      source.cols() > 0 ? static_cast<double>(r.num_correspondences) / source.cols() : 0.0;
   std::cout << fmt::format(
       "georient icp\n  source   {} ({} points)\n  target   {} ({} points)\n  method   {}\n"
-      "  status   {}: {}\n  iterations {}, RMS {:.6g} -> {:.6g} over {} pairs\n",
+      "  status   {}: {}\n  iterations {} (limit {}), RMS {:.6g} -> {:.6g} over {} pairs\n"
+      "  overlap  {:.4g} % of the source points paired\n",
       a.source, source.cols(), a.target, target.cols(), method_name(options.method),
-      icp_status_name(r.status), r.reason, r.iterations, r.initial_rms, r.rms,
-      r.num_correspondences);
-  if (!r.ok()) return kExitUndetermined;
+      icp_status_name(r.status), r.reason, r.iterations, options.max_iterations, r.initial_rms,
+      r.rms, r.num_correspondences, 100.0 * overlap);
+  if (!r.ok()) {
+    std::cerr << "georient icp: ERROR: " << icp_status_name(r.status) << ": " << r.reason
+              << (a.transform_out.empty() ? "" : "; no transform file written") << '\n';
+    return kExitUndetermined;
+  }
   const Eigen::Matrix3d& m = r.transform.linear;
   std::cout << "  transform target = A * source + t\n";
   for (int i = 0; i < 3; ++i) {
     std::cout << fmt::format("    {:>16.12f} {:>16.12f} {:>16.12f}   {:>14.6f}\n", m(i, 0), m(i, 1),
                              m(i, 2), r.transform.translation(i));
   }
-  if (!a.transform_out.empty()) {
+  // A transform from an iteration that did not converge is not a result: it is written only when
+  // asked for explicitly, and the exit code says 3 either way.
+  const bool converged = r.status == IcpStatus::kConverged;
+  const bool write = !a.transform_out.empty() && (converged || a.write_unconverged);
+  if (write) {
     TransformFile t;
     if (r.similarity && method_group(options.method) != Group::kGL3) {
       t.kind = TransformKind::kRigid;
@@ -74,9 +91,19 @@ int run(const IcpArgs& a) {
       t.kind = TransformKind::kAffine;
       t.affine = r.transform;
     }
-    t.method = std::string("icp+") + method_name(options.method);
+    t.method = std::string(converged ? "icp+" : "icp(unconverged)+") + method_name(options.method);
     t.created_by = "georient " GEORIENT_VERSION;
     write_transform_file(a.transform_out, t);
+  }
+  if (!converged) {
+    std::cerr << "georient icp: ERROR: not converged: " << r.reason << " (final RMS "
+              << fmt::format("{:.6g}", r.rms) << ", overlap "
+              << fmt::format("{:.4g}", 100.0 * overlap) << " %, " << r.iterations << " iterations)"
+              << (a.transform_out.empty() ? ""
+                  : write                 ? "; transform written because of --write-unconverged"
+                          : "; no transform file written (--write-unconverged writes it)")
+              << '\n';
+    return kExitUndetermined;
   }
   return kExitOk;
 }
