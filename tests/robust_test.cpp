@@ -140,6 +140,65 @@ TEST(Snoop, FindsSwappedTargetLabels) {
   EXPECT_FALSE(res.final_adjustment.statistics->any_rejected);
 }
 
+// Shuffled correspondences (9 of 12 targets relabelled): snooping must not "explain" them by
+// removing most of the control. It removes at most a fifth of the points (here 2) and then fails
+// with a reason that names the likely fault, leaving the still-rejected point on record.
+TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
+  std::mt19937_64 rng(9011);
+  const Eigen::Index n = 12;
+  const double sigma = 0.01;
+  const Scene sc = make_scene(rng, n);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, sigma);
+  // A cyclic shift of the targets of points 0..8: every one of them is wrong.
+  const Eigen::Matrix3Xd first9 = obs.target.leftCols(9);
+  for (Eigen::Index i = 0; i < 9; ++i) obs.target.col(i) = first9.col((i + 1) % 9);
+  obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
+  const SnoopResult res = snoop(obs);
+  EXPECT_FALSE(res.usable);
+  EXPECT_LE(res.removals.size(), 2u);  // floor(0.2 * 12)
+  EXPECT_NE(res.reason.find("correspondences are probably wrong"), std::string::npos)
+      << res.reason;
+  ASSERT_GE(res.still_rejected, 0);
+  EXPECT_FALSE(res.kept.empty());
+  // With the limit lifted it removes far more points than a fifth: the limit is what stops it.
+  SnoopOptions unlimited;
+  unlimited.max_removed_fraction = 1.0;
+  unlimited.min_redundancy = 1;
+  const SnoopResult free_run = snoop(obs, unlimited);
+  EXPECT_GT(free_run.removals.size(), 2u) << free_run.reason;
+}
+
+// Four points with a blunder: removing one would leave 3 * 3 - 7 = 2 redundant observations,
+// too few to tell the next "blunder" from noise. Snooping fails rather than answer with the
+// rejected point kept.
+TEST(Snoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
+  std::mt19937_64 rng(9012);
+  const Eigen::Index n = 4;
+  const double sigma = 0.01;
+  const Scene sc = make_scene(rng, n);
+  Observations obs;
+  obs.source = sc.source;
+  obs.target = add_noise(rng, sc.clean_target, sigma);
+  obs.target.col(2) += Eigen::Vector3d(0.0, 0.0, 50.0 * sigma);
+  obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
+  SnoopOptions options;
+  options.max_removed_fraction = 1.0;  // isolate the redundancy rule
+  const SnoopResult res = snoop(obs, options);
+  ASSERT_FALSE(res.usable);
+  EXPECT_TRUE(res.removals.empty());
+  EXPECT_NE(res.reason.find("would leave a redundancy of 2 (at least 3 needed)"),
+            std::string::npos)
+      << res.reason;
+  EXPECT_GE(res.still_rejected, 0);
+  // The default fraction limit (floor(0.2 * 4) = 0 removals) refuses it too.
+  EXPECT_FALSE(snoop(obs).usable);
+  SnoopOptions bad;
+  bad.max_removed_fraction = 1.5;
+  EXPECT_THROW(snoop(obs, bad), Error);
+}
+
 // Noise-free data with one blunder b at point k: without point k the fit is exact, so k's
 // leave-one-out residual is b itself, to rounding.
 TEST(LeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -187,6 +188,13 @@ SnoopResult snoop(const Observations& obs, const SnoopOptions& options) {
   refine_options.compute_statistics = true;
   const int u = parameter_count(refine_options.model);
   const int min_points = std::max(minimum_points(options.method), (u + 2) / 3);
+  if (!(options.max_removed_fraction >= 0.0 && options.max_removed_fraction <= 1.0) ||
+      options.min_redundancy < 1) {
+    throw Error("SnoopOptions: max_removed_fraction must be in [0, 1] and min_redundancy >= 1");
+  }
+  const Eigen::Index initial_points = static_cast<Eigen::Index>(used_indices(obs).size());
+  const auto max_removed = static_cast<std::size_t>(
+      std::floor(options.max_removed_fraction * static_cast<double>(initial_points)));
   while (true) {
     const Observations current = masked(obs, result.kept);
     const Estimate start = fit_on(obs, result.kept, options.method, options.solve);
@@ -216,13 +224,31 @@ SnoopResult snoop(const Observations& obs, const SnoopOptions& options) {
                       " with point " + std::to_string(worst.index) + " still rejected";
       return result;
     }
-    // After a removal there must still be redundancy (3(n-1) > u) and enough points.
-    if (st.num_points - 1 < min_points || 3 * (st.num_points - 1) - u < 1) {
-      result.usable = true;
-      result.reason = "point " + std::to_string(worst.index) +
-                      " is rejected but removing it would leave no redundancy";
+    // The limits of SnoopOptions: a failure, never a usable answer with a rejected point in it.
+    const std::string rejected = "point " + std::to_string(worst.index) + " is rejected (" +
+                                 std::to_string(result.removals.size()) + " removed before it)";
+    result.still_rejected = worst.index;
+    if (result.removals.size() + 1 > max_removed) {
+      char percent_buf[32];
+      std::snprintf(percent_buf, sizeof percent_buf, "%g %%", 100.0 * options.max_removed_fraction);
+      const std::string percent = percent_buf;
+      result.reason = rejected + ", and removing it would take out more than " +
+                      std::to_string(max_removed) + " of the " + std::to_string(initial_points) +
+                      " points (limit " + percent +
+                      "): the correspondences are "
+                      "probably wrong (check the point ids), or "
+                      "there are too many outliers for data snooping (use RANSAC)";
       return result;
     }
+    const int redundancy_after = 3 * static_cast<int>(st.num_points - 1) - u;
+    if (st.num_points - 1 < min_points || redundancy_after < options.min_redundancy) {
+      result.reason = rejected + ", but removing it would leave a redundancy of " +
+                      std::to_string(redundancy_after) + " (at least " +
+                      std::to_string(options.min_redundancy) +
+                      " needed): too few points to localise the blunder";
+      return result;
+    }
+    result.still_rejected = -1;
     SnoopRemoval removal;
     removal.index = worst.index;
     removal.w = st.blunder_test == BlunderTest::kPerComponent ? worst.w_max : worst.point_test;

@@ -199,7 +199,18 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
     so.refine = refine_options;
     report.snooping = snoop(obs, so);
     if (!report.snooping->usable) {
-      report.adjustment_error = "data snooping: " + report.snooping->reason;
+      // The library counts columns; the user knows ids.
+      std::string ids;
+      for (const SnoopRemoval& r : report.snooping->removals) {
+        ids += (ids.empty() ? "" : ", ") + matched.ids[static_cast<std::size_t>(r.index)];
+      }
+      const Eigen::Index k = report.snooping->still_rejected;
+      report.adjustment_error =
+          "data snooping: " + report.snooping->reason +
+          (k >= 0 ? " [point " + std::to_string(k) + " is '" +
+                        matched.ids[static_cast<std::size_t>(k)] +
+                        "'; removed before it: " + (ids.empty() ? std::string("none") : ids) + "]"
+                  : std::string());
       return;
     }
     mark_rejected(report.snooping->kept);

@@ -15,6 +15,9 @@
 //    adjustment_statistics.hpp (default per component, alpha0 = 0.001, |w| > 3.29); while the test
 //    rejects, remove the worst point and re-adjust (closed form + refine). Only one point is
 //    removed per adjustment because one blunder spreads into the residuals of the others.
+//    Limits (SnoopOptions): snooping FAILS, with a reason saying the correspondences are probably
+//    wrong, when the test still rejects after removing a fifth of the points, or when a removal
+//    would leave a redundancy below 3; it never answers "usable" with a rejected point left in.
 //  * leave_one_out(): each control point's residual target_i - T_(-i)(source_i) with T_(-i) the
 //    closed form fitted without point i: the prediction error of that point, as a check point.
 //
@@ -69,7 +72,16 @@ struct SnoopOptions {
   Method method = Method::kArunSvd;         ///< closed form that starts each adjustment
   SolveOptions solve{ScaleMode::kUmeyama};  ///< its options (scale mode to match refine.model)
   RefineOptions refine;   ///< model, loss must be kSquared; statistics options inside
-  int max_removals = -1;  ///< -1: until the test accepts or too few points remain
+  int max_removals = -1;  ///< -1: until the test accepts or a limit below stops it
+  /// Snooping fails (usable = false) rather than remove more than this fraction of the points it
+  /// started with (rounded down): Baarda's test localises one blunder at a time among mostly good
+  /// points; when a fifth of the control looks wrong, the correspondences (ids) are the likely
+  /// fault, and RANSAC (ransac()) is the tool for many outliers. Values in [0, 1].
+  double max_removed_fraction = 0.2;
+  /// Snooping fails rather than remove a point when the adjustment without it would have a
+  /// redundancy 3n - u below this: with r < 3 the global test and the w-tests have little power
+  /// and the next "blunder" cannot be told from noise. >= 1.
+  int min_redundancy = 3;
 };
 
 /// One removal of the snooping loop.
@@ -88,6 +100,9 @@ struct SnoopResult {
   std::vector<SnoopRemoval> removals;  ///< in order of removal
   std::vector<bool> kept;              ///< one flag per original point
   RefineResult final_adjustment;       ///< on the kept points (statistics always computed)
+  /// When a limit of SnoopOptions stopped snooping (usable == false): the point the w-test still
+  /// rejects, a column of the original observations; -1 otherwise.
+  Eigen::Index still_rejected = -1;
 };
 
 /// Data snooping; see the file comment.
