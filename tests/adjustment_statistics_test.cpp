@@ -394,5 +394,34 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
   EXPECT_NEAR(normal_quantile(1.0 - 0.0005), 3.2905, 1e-4);
 }
 
+// The advice follows the side on which the global test failed, and is silent when it passed.
+TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
+  AdjustmentStatistics st;
+  st.usable = true;
+  st.global_alpha = 0.05;
+  st.chi2_lower = 10.0;
+  st.chi2_upper = 30.0;
+  st.global_test_passed = true;
+  st.weighted_square_sum = 20.0;
+  EXPECT_EQ(global_test_advice(st), "");
+  st.global_test_passed = false;
+  st.weighted_square_sum = 45.0;
+  st.sigma0 = 1.3;
+  const std::string high = global_test_advice(st);
+  EXPECT_NE(high.find("larger than the a-priori sigmas predict (sigma0 1.30 > 1)"),
+            std::string::npos)
+      << high;
+  EXPECT_NE(high.find("height system"), std::string::npos);
+  EXPECT_NE(high.find("in 5 % of surveys"), std::string::npos) << high;
+  st.weighted_square_sum = 5.0;
+  st.sigma0 = 0.4;
+  const std::string low = global_test_advice(st);
+  EXPECT_NE(low.find("smaller than the a-priori sigmas predict (sigma0 0.40 < 1)"),
+            std::string::npos)
+      << low;
+  st.usable = false;
+  EXPECT_EQ(global_test_advice(st), "");
+}
+
 }  // namespace
 }  // namespace georient

@@ -3,7 +3,7 @@
 // noise (sample_data/README.md states both). Deterministic: the same files on every machine
 // (own uniform and Gaussian draws from std::mt19937_64, whose output the standard fixes).
 //
-//   make_sample_data OUTPUT_DIR
+//   make_sample_data OUTPUT_DIR [SEED]
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
@@ -30,6 +30,7 @@ const Eigen::Vector3d kTranslation(120.0, -340.0, 25.0);        // metres, ENU a
 constexpr double kSurveySigmaH = 0.008, kSurveySigmaU = 0.015;  // GNSS survey, metres
 constexpr double kModelSigma = 0.010;                           // model noise, metres on ground
 const Eigen::Vector3d kBlunder(-0.12, 0.25, 0.0);               // added to GCP07's survey (ENU)
+constexpr std::uint64_t kSampleSeed = 20261215;                 // see main()
 
 class Draw {
  public:
@@ -38,6 +39,13 @@ class Draw {
   double gauss() {  // Box-Muller, one value per call
     const double u1 = 1.0 - uniform(), u2 = uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+  Eigen::Vector3d gauss3() {  // x, y, z drawn in that order
+    Eigen::Vector3d v;
+    v(0) = gauss();
+    v(1) = gauss();
+    v(2) = gauss();
+    return v;
   }
 
  private:
@@ -53,13 +61,15 @@ std::string fixed(double v, int decimals) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: make_sample_data OUTPUT_DIR\n";
+  if (argc != 2 && argc != 3) {
+    std::cerr << "usage: make_sample_data OUTPUT_DIR [SEED]\n";
     return 2;
   }
   const std::string dir = argv[1];
   try {
-    Draw draw(20261212);
+    // The seed of sample_data/: its noise draw passes the global test after snooping (a sample
+    // job shows the normal case). SEED overrides it, to look at other draws.
+    Draw draw(argc == 3 ? std::stoull(argv[2]) : kSampleSeed);
     const georient::LocalTangentFrame enu(kOriginLat, kOriginLon, kOriginH);
     const georient::SimilarityTransform truth(
         kScale,
@@ -106,11 +116,14 @@ int main(int argc, char** argv) {
          << "id,e,n,h,se,sn,su\n";
     ecef << header << "# WGS84 ECEF (m)\nid,x,y,z\n";
     for (std::size_t i = 0; i < ids.size(); ++i) {
-      Eigen::Vector3d m_noise(draw.gauss(), draw.gauss(), draw.gauss());
+      // One draw per statement: the order of function arguments is unspecified in C++
+      // (Vector3d(gauss(), gauss(), gauss()) differs between GCC and Clang).
+      const Eigen::Vector3d m_noise = draw.gauss3();
       const Eigen::Vector3d m = model_from_enu * (ground[i] + kModelSigma * m_noise);
+      const Eigen::Vector3d s_noise = draw.gauss3();
       Eigen::Vector3d surveyed =
-          ground[i] + Eigen::Vector3d(kSurveySigmaH * draw.gauss(), kSurveySigmaH * draw.gauss(),
-                                      kSurveySigmaU * draw.gauss());
+          ground[i] + Eigen::Vector3d(kSurveySigmaH * s_noise(0), kSurveySigmaH * s_noise(1),
+                                      kSurveySigmaU * s_noise(2));
       if (ids[i] == "GCP07") surveyed += kBlunder;
       const Eigen::Vector3d x = enu.ecef_from_enu(surveyed);
       const Eigen::Vector3d llh = georient::from_ecef(geodetic, x);

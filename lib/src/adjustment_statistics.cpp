@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -12,6 +13,18 @@
 
 namespace georient {
 namespace {
+
+std::string format_fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string format_percent(double fraction) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g %%", 100.0 * fraction);
+  return buf;
+}
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kArcsecPerRadian = 180.0 / M_PI * 3600.0;
@@ -414,6 +427,28 @@ double normal_quantile(double p) {
   const double density = std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
   if (density > 0.0) z -= (normal_cdf(z) - p) / density;
   return z;
+}
+
+std::string global_test_advice(const AdjustmentStatistics& st) {
+  if (!st.usable || st.global_test_passed) return {};
+  const std::string chance = "A correct model with correct sigmas also fails this test in " +
+                             format_percent(st.global_alpha) + " of surveys (its alpha).";
+  if (st.weighted_square_sum > st.chi2_upper) {
+    return "The residuals are larger than the a-priori sigmas predict (sigma0 " +
+           format_fixed(st.sigma0, 2) +
+           " > 1). Check, in this order: a blunder the w-test did not single out (largest |w|, "
+           "leave-one-out residuals); the sigmas (too optimistic, or in the wrong unit); the "
+           "height system (orthometric heights read as ellipsoidal) and the datum of the "
+           "control; the transform kind. Scaling the precision by sigma0 is right only once "
+           "these are ruled out. " +
+           chance;
+  }
+  return "The residuals are smaller than the a-priori sigmas predict (sigma0 " +
+         format_fixed(st.sigma0, 2) +
+         " < 1): the sigmas are probably too pessimistic (or in the wrong unit), or the "
+         "points are not independent (coordinates from one adjustment); the reported precision "
+         "is then too pessimistic. " +
+         chance;
 }
 
 }  // namespace georient

@@ -902,6 +902,9 @@ std::string adjustment_section(const SolveReport& r) {
       st->global_alpha, st->weighted_square_sum, st->chi2_lower, st->chi2_upper,
       st->global_test_passed ? "status-ok" : "status-bad",
       st->global_test_passed ? "passed" : "failed");
+  if (const std::string advice = global_test_advice(*st); !advice.empty()) {
+    s += "<tr><th>if the global test fails</th><td>" + esc(advice) + "</td></tr>\n";
+  }
   s += fmt::format("<tr><th>blunder test</th><td>{}; {}</td></tr>\n",
                    st->any_rejected ? "rejects at least one point" : "rejects no point",
                    r.apriori_sigmas ? "a-priori sigmas from the files"

@@ -14,6 +14,25 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
+// A paragraph broken at blanks into lines of at most ~96 characters, each starting with indent.
+std::string wrap_text(const std::string& text, const std::string& indent) {
+  std::string out, line;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    if (!line.empty() && indent.size() + line.size() + 1 + word.size() > 96) {
+      out += indent + line + '\n';
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    start = end + 1;
+  }
+  if (!line.empty()) out += indent + line + '\n';
+  return out;
+}
+
 bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
 
 // The PROJ step, when the fit is in ECEF and the rotation proper (PROJ has no reflections).
@@ -109,6 +128,9 @@ void adjustment_text(std::string& out, const SolveReport& r) {
           "  global test: vTPv = {:.3f} in [{:.3f}, {:.3f}] (chi-square, {} dof, alpha {}): {}\n",
           st.weighted_square_sum, st.chi2_lower, st.chi2_upper, st.redundancy, st.global_alpha,
           st.global_test_passed ? "passed" : "FAILED");
+      if (const std::string advice = global_test_advice(st); !advice.empty()) {
+        out += wrap_text(advice, "    ");
+      }
       out += fmt::format(
           "  w-test: alpha0 {}, critical {:.2f}: {}\n", st.blunder_alpha, st.blunder_critical,
           st.any_rejected ? "a point is rejected (see |w|max)" : "no point rejected");

@@ -192,6 +192,11 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& observati
                                                    const AdjustedTransform& transform,
                                                    const StatisticsOptions& options = {});
 
+/// What a failed global test means and what to check, in a surveyor's words (one paragraph, no
+/// trailing newline); empty when the test passed or the statistics are not usable. Reports print
+/// it under the test's verdict.
+std::string global_test_advice(const AdjustmentStatistics& statistics);
+
 // ---------------------------------------------------------------------------------------------
 // Distribution functions, implemented here (no Boost). Accuracy: ~1e-14 absolute for the
 // cumulative functions, quantiles to ~1e-12 relative (bisection bracket then Newton).
