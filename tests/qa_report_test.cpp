@@ -909,10 +909,18 @@ TEST(QaReport, EveryLineDescribesTheFinalAdjustment) {
       EXPECT_NE(page.find("before the final adjustment"), std::string::npos);
       EXPECT_EQ(j.at("points").size(), 15u);
     } else {
-      // No removal: the w-test names the points it rejects, and says they are still in the fit.
-      EXPECT_NE(text.find("rejects GCP07"), std::string::npos);
-      EXPECT_NE(text.find("still in the fit"), std::string::npos);
-      EXPECT_NE(page.find("rejects GCP07", blunder), std::string::npos);
+      // No removal: the w-test names the points it rejects (the blunder among them), and says
+      // they are still in the fit.
+      std::string flagged_text, flagged_html;
+      for (const PointResidual& p : r.points) {
+        if (!p.w_rejected) continue;
+        flagged_text += (flagged_text.empty() ? "" : " ") + p.id;
+        flagged_html += (flagged_html.empty() ? "" : ", ") + p.id;
+      }
+      EXPECT_NE(flagged_text.find("GCP07"), std::string::npos);
+      EXPECT_NE(text.find("rejects " + flagged_text + " (still in the fit"), std::string::npos);
+      EXPECT_NE(page.find("rejects " + flagged_html + " (still in the fit", blunder),
+                std::string::npos);
       EXPECT_EQ(text.find("rejected: "), std::string::npos);
     }
   }

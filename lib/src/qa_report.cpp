@@ -1107,6 +1107,9 @@ std::string adjustment_section(const SolveReport& r) {
       st->global_alpha, st->weighted_square_sum, st->chi2_lower, st->chi2_upper,
       st->global_test_passed ? "status-ok" : "status-bad",
       st->global_test_passed ? "passed" : "failed");
+  if (const std::string advice = global_test_advice(*st); !advice.empty()) {
+    s += "<tr><th>if the global test fails</th><td>" + esc(advice) + "</td></tr>\n";
+  }
   std::vector<std::string> flagged;
   for (const PointResidual& p : r.points) {
     if (p.w_rejected) flagged.push_back(p.id);
