@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli.hpp"
 #include "georient/atomic_file.hpp"
+#include "georient/cloud_map.hpp"
 #include "georient/error.hpp"
 #include "georient/point_cloud.hpp"
 #include "georient/transform_file.hpp"
@@ -16,7 +18,7 @@ namespace georient::cli {
 namespace {
 
 struct ApplyArgs {
-  std::string transform, input, output, to, input_type = "auto";
+  std::string transform, input, output, to, input_type = "auto", output_type;
 };
 
 void add_options(CLI::App& app, ApplyArgs& a) {
@@ -24,13 +26,81 @@ void add_options(CLI::App& app, ApplyArgs& a) {
       "apply", "Apply a transform file to a coordinate file or a point cloud (streaming).");
   s->add_option("transform", a.transform, "Transform file written by `solve --transform-out`")
       ->required();
-  s->add_option("input", a.input, "Coordinate file (id x y z ...) or point cloud (PLY, xyz, PCD)")
+  s->add_option("input", a.input,
+                "Coordinate file (id x y z ...) or point cloud (PLY, PCD, text .xyz/.pts)")
       ->required();
   s->add_option("output", a.output, "Output file (written atomically)")->required();
   s->add_option("--to", a.to,
                 "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N");
   s->add_option("--input-type", a.input_type,
-                "auto (.ply, .pcd, .xyz, .pts are clouds, else coordinates), coordinates, cloud");
+                "auto (PLY/PCD by their first bytes, .xyz and .pts, are clouds; else "
+                "coordinates), coordinates, cloud");
+  s->add_option("--output-type", a.output_type,
+                "Point-cloud output format (default: from the output's extension: .ply keeps a PLY "
+                "input's encoding, else binary little endian; .pcd keeps a PCD input's, else "
+                "binary; .xyz .txt .pts text; .csv comma-separated text): text, csv, ply_ascii, "
+                "ply_binary_little_endian, ply_binary_big_endian, pcd_ascii, pcd_binary");
+}
+
+// The cloud writer asked for: a format, or PLY / PCD keeping a PLY / PCD input's encoding.
+struct CloudOutput {
+  PointCloudFormat format = PointCloudFormat::kAuto;
+  enum class Keep { kNone, kPly, kPcd } keep = Keep::kNone;
+};
+
+CloudOutput cloud_output(const ApplyArgs& a, const std::string& extension) {
+  using Keep = CloudOutput::Keep;
+  if (!a.output_type.empty()) {
+    if (a.output_type == "las" || a.output_type == "laz") {
+      throw UsageError("--output-type " + a.output_type + ": LAS is not supported yet");
+    }
+    if (a.output_type == "pcd_binary_compressed") {
+      throw UsageError(
+          "--output-type pcd_binary_compressed: PCD binary_compressed is not supported (use "
+          "pcd_binary or pcd_ascii)");
+    }
+    const auto f = point_cloud_format_from_name(a.output_type);
+    if (!f) {
+      throw UsageError("--output-type: unknown value '" + a.output_type +
+                       "' (text, csv, ply_ascii, ply_binary_little_endian, "
+                       "ply_binary_big_endian, pcd_ascii, pcd_binary)");
+    }
+    return {*f, Keep::kNone};
+  }
+  if (extension == "ply") return {PointCloudFormat::kAuto, Keep::kPly};
+  if (extension == "pcd") return {PointCloudFormat::kAuto, Keep::kPcd};
+  if (extension == "xyz" || extension == "txt" || extension == "pts") {
+    return {PointCloudFormat::kText, Keep::kNone};
+  }
+  if (extension == "csv") return {PointCloudFormat::kCsv, Keep::kNone};
+  if (extension == "las" || extension == "laz") {
+    throw UsageError(a.output +
+                     ": LAS is not supported yet (write .ply, .pcd, .xyz, .txt, .pts "
+                     "or .csv)");
+  }
+  throw UsageError(a.output + ": cannot tell the point-cloud format from the extension " +
+                   (extension.empty() ? std::string("(none)") : "'." + extension + "'") +
+                   ": use .ply, .pcd, .xyz, .txt, .pts or .csv, or --output-type");
+}
+
+PointCloudFormat resolve_cloud_output(const CloudOutput& o, const std::string& input) {
+  if (o.keep == CloudOutput::Keep::kNone) return o.format;
+  const PointCloudFormat in = detect_point_cloud_format(input);
+  if (o.keep == CloudOutput::Keep::kPly) {
+    return in == PointCloudFormat::kPlyAscii || in == PointCloudFormat::kPlyBinaryBigEndian
+               ? in
+               : PointCloudFormat::kPlyBinaryLittleEndian;
+  }
+  return in == PointCloudFormat::kPcdAscii ? in : PointCloudFormat::kPcdBinary;
+}
+
+// The input's magic bytes, or kNone when it cannot be opened (its reader then says why).
+FileMagic input_magic(const std::string& path) {
+  try {
+    return sniff_file_magic(path);
+  } catch (const Error&) {
+    return FileMagic::kNone;
+  }
 }
 
 std::string lower_extension(const std::string& path) {
@@ -64,6 +134,35 @@ Frame file_frame(const std::string& spec, const std::string& path, const char* k
 }
 
 int run(const ApplyArgs& a) {
+  // Usage errors first, before anything is read: an output type no writer exists for.
+  const std::string out_extension = lower_extension(a.output);
+  if (a.output_type.empty() && (out_extension == "las" || out_extension == "laz")) {
+    throw UsageError(a.output + ": LAS is not supported yet");
+  }
+  if (a.input_type != "auto" && a.input_type != "cloud" && a.input_type != "coordinates") {
+    throw UsageError("--input-type: unknown value '" + a.input_type + "'");
+  }
+  // Binary formats are recognised by their first bytes, whatever the name or --input-type.
+  const FileMagic magic = input_magic(a.input);
+  if (magic == FileMagic::kLas) throw Error(a.input + ": LAS is not supported yet");
+  std::string type = a.input_type;
+  if (type == "auto") {
+    const std::string e = lower_extension(a.input);
+    type = (magic != FileMagic::kNone || e == "ply" || e == "pcd" || e == "xyz" || e == "pts")
+               ? "cloud"
+               : "coordinates";
+  } else if (type == "coordinates" && magic != FileMagic::kNone) {
+    throw Error(a.input + ": is a " + (magic == FileMagic::kPly ? "PLY" : "PCD") +
+                " point cloud (by its first bytes), not a coordinate file (--input-type "
+                "coordinates)");
+  }
+  std::optional<CloudOutput> cloud_out;
+  if (type == "cloud") {
+    cloud_out = cloud_output(a, out_extension);
+  } else if (!a.output_type.empty()) {
+    throw UsageError("--output-type applies to point clouds only");
+  }
+
   const TransformFile tf = read_transform_file(a.transform);
   const Frame source_frame = file_frame(tf.source_frame, a.transform, "source_frame");
   // The fit frame is parsed again in apply_transform; checked here so that a bad one names the
@@ -72,17 +171,25 @@ int run(const ApplyArgs& a) {
              tf.fit_frame.empty() ? "target_frame" : "fit_frame");
   const Frame out_frame = a.to.empty() ? file_frame(tf.target_frame, a.transform, "target_frame")
                                        : frame_option(a.to, "--to");
-  std::string type = a.input_type;
-  if (type == "auto") {
-    const std::string e = lower_extension(a.input);
-    type = (e == "ply" || e == "pcd" || e == "xyz" || e == "pts") ? "cloud" : "coordinates";
-  }
-  if (type == "cloud") {
-    const std::int64_t n = transform_point_cloud(a.input, a.output, [&](Eigen::Matrix3Xd& xyz) {
-      xyz = apply_transform(tf, out_frame, xyz);
-    });
-    std::cout << "georient apply: " << n << " points -> " << a.output << " ("
-              << to_string(out_frame) << ")\n";
+  if (cloud_out) {
+    const CloudMap map(tf, out_frame);
+    PointCloudOptions options;
+    options.output_format = resolve_cloud_output(*cloud_out, a.input);
+    const PointCloudResult r = transform_point_cloud(
+        a.input, a.output, [&](PointCloudChunk& chunk) { map(chunk); }, options);
+    std::cout << "georient apply: " << r.points << " points -> " << a.output << " ("
+              << to_string(out_frame) << ", " << point_cloud_format_name(r.output_format) << ")";
+    if (!r.normals.empty()) std::cout << "; normals " << r.normals << " mapped";
+    if (r.no_return > 0) {
+      std::cout << "; " << r.no_return << " NaN \"no return\" points kept as NaN";
+    }
+    std::cout << "\n";
+    if (r.unnamed_columns >= 3) {
+      std::cerr << "georient apply: note: " << a.input << " has " << 3 + r.unnamed_columns
+                << " columns and no header line: the columns after x y z were copied unchanged "
+                   "(a header line such as \"x y z nx ny nz\" names normals, which are then "
+                   "rotated)\n";
+    }
     return kExitOk;
   }
   if (type != "coordinates") throw UsageError("--input-type: unknown value '" + a.input_type + "'");

@@ -68,9 +68,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   georient::PointCloudOptions options;
   options.chunk_size = 3;
   try {
-    const std::int64_t written = georient::transform_point_cloud(
+    const georient::PointCloudResult result = georient::transform_point_cloud(
         in_path.string(), out_path.string(),
-        [&](Eigen::Matrix3Xd& xyz) {
+        [&](georient::PointCloudChunk& chunk) {
+          const Eigen::Matrix3Xd& xyz = chunk.xyz;
           if (read_ok) {
             for (Eigen::Index j = 0; j < xyz.cols(); ++j) {
               const Eigen::Index k = seen + j;
@@ -85,7 +86,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           seen += xyz.cols();
         },
         options);
-    fuzz_invariant(written == seen, "transform_point_cloud's count differs from the points mapped");
+    // PCD "no return" points are written but not mapped (and not returned by the reader).
+    fuzz_invariant(result.points - result.no_return == seen,
+                   "transform_point_cloud's count differs from the points mapped");
     fuzz_invariant(fs::exists(out_path), "success but no output file");
     if (read_ok) {
       fuzz_invariant(order_ok && seen == read.cols(),

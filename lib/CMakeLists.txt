@@ -50,7 +50,7 @@ georient_module(georient_refine
 
 # The jobs behind the command line (solve, apply): top layer, above geodesy and io.
 georient_module(georient_workflow
-  SOURCES src/workflow.cpp src/report.cpp
+  SOURCES src/workflow.cpp src/report.cpp src/cloud_map.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 

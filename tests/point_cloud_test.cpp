@@ -82,8 +82,8 @@ class PointCloudTest : public testing::TempDirTest {
   }
 };
 
-const auto kShift = [](Eigen::Matrix3Xd& xyz) { xyz.colwise() += Eigen::Vector3d(1.0, 2.0, 3.0); };
-const auto kIdentity = [](Eigen::Matrix3Xd&) {};
+const auto kShift = [](PointCloudChunk& c) { c.xyz.colwise() += Eigen::Vector3d(1.0, 2.0, 3.0); };
+const auto kIdentity = [](PointCloudChunk&) {};
 
 TEST_F(PointCloudTest, TextPreservesEverythingButCoordinates) {
   const std::string in = path("in.xyz");
@@ -96,7 +96,7 @@ TEST_F(PointCloudTest, TextPreservesEverythingButCoordinates) {
       "# trailing comment\n"
       "0.5,1,2,extra, more\r\n"
       "# end\n");
-  const std::int64_t n = transform_point_cloud(in, path("out.xyz"), kShift);
+  const std::int64_t n = transform_point_cloud(in, path("out.xyz"), kShift).points;
   EXPECT_EQ(n, 3);
   EXPECT_EQ(slurp(path("out.xyz")),
             "# a comment\n"
@@ -160,7 +160,7 @@ TEST_F(PointCloudTest, PlyAsciiKeepsPropertiesAndFaces) {
       "-0.5 4 5 6 0\n"
       "1e-3 7 8 9 17\n"
       "3 0 1 2\n");
-  EXPECT_EQ(transform_point_cloud(in, path("out.ply"), kShift), 3);
+  EXPECT_EQ(transform_point_cloud(in, path("out.ply"), kShift).points, 3);
   EXPECT_EQ(slurp(path("out.ply")),
             "ply\nformat ascii 1.0\ncomment made by hand\n"
             "element vertex 3\nproperty float nx\nproperty double x\nproperty double y\n"
@@ -176,7 +176,7 @@ TEST_F(PointCloudTest, BinaryLittleEndianRoundTripPreservesBytes) {
   const int nv = 100, nf = 7;
   const std::string input = binary_ply(false, nv, nf);
   put(path("in.ply"), input);
-  EXPECT_EQ(transform_point_cloud(path("in.ply"), path("out.ply"), kShift), nv);
+  EXPECT_EQ(transform_point_cloud(path("in.ply"), path("out.ply"), kShift).points, nv);
   const std::string out = slurp(path("out.ply"));
   const std::string header_end = "end_header\n";
   const std::size_t in_data = input.find(header_end) + header_end.size();
@@ -251,8 +251,7 @@ TEST_F(PointCloudTest, ConversionsBetweenEncodingsAreExact) {
     }
   }
   const std::string text = slurp(path("t.xyz"));
-  EXPECT_THAT(text,
-              ::testing::StartsWith("# x y z red label\n0 -0 1000 0 0\n0.5 -1.25 1001 1 -1\n"));
+  EXPECT_THAT(text, ::testing::StartsWith("x y z red label\n0 -0 1000 0 0\n0.5 -1.25 1001 1 -1\n"));
   const Eigen::Matrix3Xd xyz = read_point_cloud_xyz(path("t.xyz"));
   ASSERT_EQ(xyz.cols(), nv);
   EXPECT_EQ(xyz(2, nv - 1), 1000.0 + nv - 1);
@@ -318,13 +317,14 @@ TEST_F(PointCloudTest, StreamsInChunks) {
   std::vector<Eigen::Index> sizes;
   double expected_next_x = 0.0;
   bool in_order = true;
-  const auto map = [&](Eigen::Matrix3Xd& xyz) {
+  const auto map = [&](PointCloudChunk& c) {
+    Eigen::Matrix3Xd& xyz = c.xyz;
     sizes.push_back(xyz.cols());
     if (xyz(0, 0) != expected_next_x) in_order = false;
     expected_next_x = xyz(0, xyz.cols() - 1) + 0.5;
     xyz.row(2).array() -= 1000.0;
   };
-  EXPECT_EQ(transform_point_cloud(path("big.ply"), path("out.ply"), map), nv);
+  EXPECT_EQ(transform_point_cloud(path("big.ply"), path("out.ply"), map).points, nv);
   ASSERT_EQ(sizes.size(), 31u);  // ceil(2000003 / 65536)
   for (std::size_t i = 0; i + 1 < sizes.size(); ++i) EXPECT_EQ(sizes[i], 65536);
   EXPECT_EQ(sizes.back(), nv - 30 * 65536);
@@ -339,7 +339,7 @@ TEST_F(PointCloudTest, StreamsInChunks) {
 
 TEST_F(PointCloudTest, MapChangingThePointCountIsRejected) {
   put(path("a.xyz"), "1 2 3\n");
-  const auto bad = [](Eigen::Matrix3Xd& xyz) { xyz.resize(3, 0); };
+  const auto bad = [](PointCloudChunk& c) { c.xyz.resize(3, 0); };
   EXPECT_THROW(transform_point_cloud(path("a.xyz"), path("b.xyz"), bad), Error);
   EXPECT_EQ(num_entries(), 1u);
 }

@@ -1,0 +1,79 @@
+#include "georient/cloud_map.hpp"
+
+#include <string>
+
+#include <Eigen/LU>
+
+#include "georient/error.hpp"
+
+namespace georient {
+
+CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
+    : source_(parse_frame(transform.source_frame)),
+      fit_(parse_frame(transform.effective_fit_frame())),
+      output_(output_frame),
+      fit_from_source_(transform.fit_from_source()),
+      normal_map_(fit_from_source_.linear.inverse().transpose()),
+      same_frame_(fit_ == output_frame) {
+  if (!same_frame_ && (fit_.kind == FrameKind::kLocal || output_.kind == FrameKind::kLocal)) {
+    throw Error("cannot convert from the fit frame '" + to_string(fit_) + "' to '" +
+                to_string(output_) + "': a local frame has no geodetic meaning");
+  }
+}
+
+void CloudMap::operator()(PointCloudChunk& c) const {
+  const Eigen::Index n = c.xyz.cols();
+  const bool normals = c.normals.cols() > 0;
+  if (normals && (source_.kind == FrameKind::kGeodetic || output_.kind == FrameKind::kGeodetic)) {
+    throw Error(std::string("the cloud has normals, which cannot be expressed in geodetic "
+                            "coordinates (degrees): use a Cartesian ") +
+                (source_.kind == FrameKind::kGeodetic ? "source" : "output") +
+                " frame (ecef, enu:..., utm:...)");
+  }
+  if (same_frame_ && source_.kind != FrameKind::kGeodetic) {  // one affine map for all points
+    c.xyz = (fit_from_source_.linear * c.xyz).colwise() + fit_from_source_.translation;
+    if (normals) {
+      c.normals = normal_map_ * c.normals;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double norm = c.normals.col(j).norm();
+        if (norm > 0.0) c.normals.col(j) /= norm;
+      }
+    }
+    return;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    try {
+      Eigen::Vector3d x = c.xyz.col(j);
+      if (source_.kind == FrameKind::kGeodetic) x = to_ecef(source_, x);
+      const Eigen::Vector3d y = fit_from_source_ * x;
+      if (!y.allFinite()) {  // reported by the streamer, with the record
+        c.xyz.col(j) = y;
+        continue;
+      }
+      Eigen::Vector3d z = y;
+      Eigen::Matrix3d normal_map = normal_map_;
+      if (!same_frame_) {
+        z = from_ecef(output_, to_ecef(fit_, y));
+        if (normals) {
+          // J^-T = J_out^T * J_fit^-T * A^-T (see the file comment of cloud_map.hpp).
+          const Eigen::Matrix3d j_fit = ecef_jacobian(fit_, y);
+          const Eigen::Matrix3d j_out = ecef_jacobian(output_, z);
+          normal_map = j_out.transpose() * j_fit.inverse().transpose() * normal_map_;
+        }
+      }
+      c.xyz.col(j) = z;
+      if (normals) {
+        Eigen::Vector3d v = normal_map * Eigen::Vector3d(c.normals.col(j));
+        const double norm = v.norm();
+        if (norm > 0.0) v /= norm;
+        c.normals.col(j) = v;
+      }
+    } catch (const PointMapError&) {
+      throw;
+    } catch (const Error& e) {
+      throw PointMapError(j, e.what());
+    }
+  }
+}
+
+}  // namespace georient
