@@ -8,15 +8,22 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "georient/cloud_map.hpp"
 #include "georient/error.hpp"
+#include "georient/geodesy.hpp"
+#include "georient/transform_file.hpp"
 #include "test_util.hpp"
 
 namespace georient {
@@ -342,6 +349,561 @@ TEST_F(PointCloudTest, MapChangingThePointCountIsRejected) {
   const auto bad = [](PointCloudChunk& c) { c.xyz.resize(3, 0); };
   EXPECT_THROW(transform_point_cloud(path("a.xyz"), path("b.xyz"), bad), Error);
   EXPECT_EQ(num_entries(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Recognising the input (issue 13, item 2)
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST_F(PointCloudTest, UnrecognisedTextIsAnErrorNamingLineAndCause) {
+  const struct {
+    const char* name;
+    std::string text;
+    std::string message;
+  } cases[] = {
+      {"hello.xyz", "hello world foo\n",
+       ":1: column 1 (\"hello\"): not a number, and the line is not a header"},
+      {"semi.xyz", "1.0;2.0;3.0\n", ":1: 1 column, expected at least 3 (x y z) (';' is not a"},
+      {"x3.xyz", "1 2 3x\n4 5 6\n", ":1: column 3 (\"3x\"): not a number"},
+      {"big.xyz", "1 2 1e400\n", ":1: column 3 (\"1e400\"): out of the range of a double"},
+      {"inf.xyz", "x y z\n1 2 3\n1 inf 3\n", ":3: column 2 (\"inf\"): not a finite number"},
+      {"nan.xyz", "1 2 3\nnan 2 3\n", ":2: column 1 (\"nan\"): not a finite number"},
+      {"name.xyz", "id x y z\n", ":1: column 1 (\"id\"): not a number, and the line is not a"},
+      {"empty.xyz", "", ": empty file, no points"},
+      {"comments.xyz", "# only\n\n# comments\n", ": no points (3 lines"},
+      {"header.xyz", "x y z\n", ": no points (1 lines"},
+      {"nul.xyz", std::string("1 2 3\n4 5\0 6\n", 12),
+       ":2: NUL byte at byte 4 of the line (a binary file?): \"4 5\\x00 6\""},
+      {"hdrcols.xyz", "x y z nx ny nz\n1 2 3 0 0\n",
+       ":2: 5 columns, expected 6 as named by the "
+       "header on line 1"},
+  };
+  for (const auto& c : cases) {
+    put(path(c.name), c.text);
+    EXPECT_THAT(error_of([&] { transform_point_cloud(path(c.name), path("out.xyz"), kIdentity); }),
+                HasSubstr(path(c.name) + c.message))
+        << c.name;
+    EXPECT_THAT(error_of([&] { read_point_cloud_xyz(path(c.name)); }),
+                HasSubstr(path(c.name) + c.message))
+        << c.name;
+    EXPECT_FALSE(fs::exists(path("out.xyz"))) << c.name;
+  }
+  // A header is only a line naming x y z first and further names (CloudCompare's //X accepted).
+  put(path("cc.txt"), "//X,Y,Z,R,G,B,Nx,Ny,Nz\n1,2,3,10,20,30,1,0,0\n");
+  const PointCloudResult r = transform_point_cloud(path("cc.txt"), path("cc_out.txt"), kShift);
+  EXPECT_EQ(r.points, 1);
+  EXPECT_EQ(r.normals, "Nx Ny Nz");
+  EXPECT_EQ(slurp(path("cc_out.txt")), "//X,Y,Z,R,G,B,Nx,Ny,Nz\n2,4,6,10,20,30,1,0,0\n");
+}
+
+TEST_F(PointCloudTest, BinaryFormatsAreRecognisedByTheirMagicBytes) {
+  // LAS: refused by name whatever the extension or the format asked for.
+  put(path("scan.xyz"), std::string("LASF\0\0\0\0\x01\x02", 10));
+  EXPECT_EQ(sniff_file_magic(path("scan.xyz")), FileMagic::kLas);
+  for (const PointCloudFormat f : {PointCloudFormat::kAuto, PointCloudFormat::kText}) {
+    PointCloudOptions o;
+    o.input_format = f;
+    EXPECT_THAT(
+        error_of([&] { transform_point_cloud(path("scan.xyz"), path("o.xyz"), kIdentity, o); }),
+        HasSubstr(path("scan.xyz") + ": LAS is not supported yet"));
+  }
+  EXPECT_THAT(error_of([&] { detect_point_cloud_format(path("scan.xyz")); }),
+              HasSubstr("LAS is not supported yet"));
+  // A PLY named .xyz is read as PLY; asking for text is an error naming both.
+  put(path("cloud.xyz"), binary_ply(false, 3, 0));
+  EXPECT_EQ(detect_point_cloud_format(path("cloud.xyz")), PointCloudFormat::kPlyBinaryLittleEndian);
+  EXPECT_EQ(read_point_cloud_xyz(path("cloud.xyz")).cols(), 3);
+  PointCloudOptions text;
+  text.input_format = PointCloudFormat::kText;
+  EXPECT_THAT(
+      error_of([&] { transform_point_cloud(path("cloud.xyz"), path("o.xyz"), kIdentity, text); }),
+      HasSubstr("the file is PLY (by its first bytes), not text as asked for"));
+  put(path("c.txt"),
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+      "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  EXPECT_EQ(detect_point_cloud_format(path("c.txt")), PointCloudFormat::kPcdAscii);
+  EXPECT_FALSE(fs::exists(path("o.xyz")));
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY element counts (item 4)
+
+TEST_F(PointCloudTest, PlyDataBeyondTheDeclaredElementsIsAnError) {
+  // Binary: 5 vertices written, 4 declared.
+  std::string b = binary_ply(false, 5, 0);
+  b.replace(b.find("element vertex 5"), 16, "element vertex 4");
+  put(path("under.ply"), b);
+  const std::size_t data = b.find("end_header\n") + 11;
+  const std::string offset = std::to_string(data + 4 * 15);
+  EXPECT_THAT(
+      error_of([&] { transform_point_cloud(path("under.ply"), path("o.ply"), kIdentity); }),
+      HasSubstr(path("under.ply") + ": data after the last declared record, at byte offset " +
+                offset + " (the header declares 4 vertices"));
+  EXPECT_THAT(error_of([&] { read_point_cloud_xyz(path("under.ply")); }),
+              HasSubstr("byte offset " + offset));
+  // Binary with faces: one byte of garbage after the last face.
+  put(path("faces.ply"), binary_ply(false, 6, 2) + "!");
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("faces.ply"), path("o.ply"), kIdentity); }),
+              HasSubstr("data after the last declared record"));
+  // Ascii: a fourth vertex line after 3 declared.
+  put(path("under_a.ply"),
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n1 2 3\n4 5 6\n7 8 9\n10 11 12\n\n");
+  EXPECT_THAT(
+      error_of([&] { transform_point_cloud(path("under_a.ply"), path("o.ply"), kIdentity); }),
+      HasSubstr(path("under_a.ply") + ":11: data after the last declared record (the "
+                                      "header declares 3 vertices"));
+  // Ascii with a face element: a vertex line where a face is expected is not a face.
+  put(path("under_f.ply"),
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "1 2 3\n4 5 6\n7.5 8 9\n3 0 1 0\n");
+  EXPECT_THAT(
+      error_of([&] { transform_point_cloud(path("under_f.ply"), path("o.ply"), kIdentity); }),
+      HasSubstr(":12: element face 0: list length of \"vertex_indices\" is not a count"));
+  // The faces themselves are checked and copied when correct.
+  put(path("ok_f.ply"),
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "1 2 3\n4 5 6\n3 0 1 0\n");
+  EXPECT_EQ(transform_point_cloud(path("ok_f.ply"), path("o.ply"), kIdentity).points, 2);
+  EXPECT_THAT(slurp(path("o.ply")), ::testing::EndsWith("1 2 3\n4 5 6\n3 0 1 0\n"));
+  fs::remove(path("o.ply"));
+  EXPECT_EQ(num_entries(), 5u);  // the inputs only
+}
+
+// ---------------------------------------------------------------------------------------------
+// Non-finite values (item 5) and huge ones (item 6)
+
+TEST_F(PointCloudTest, NonFiniteValuesNameFileRecordAndValue) {
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+      "property double y\nproperty double z\nend_header\n";
+  const std::size_t data = s.size();
+  for (int i = 0; i < 3; ++i) {
+    put_bytes<double>(s, 1.0, false);
+    put_bytes<double>(s, i == 2 ? std::numeric_limits<double>::infinity() : 2.0, false);
+    put_bytes<double>(s, 3.0, false);
+  }
+  put(path("inf.ply"), s);
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("inf.ply"), path("o.ply"), kIdentity); }),
+              HasSubstr(path("inf.ply") + ": vertex 2 (byte offset " + std::to_string(data + 48) +
+                        "): property \"y\" is inf, not a finite number"));
+  put(path("nan_a.ply"),
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n1 2 3\n1 2 nan\n");
+  EXPECT_THAT(error_of([&] { read_point_cloud_xyz(path("nan_a.ply")); }),
+              HasSubstr(path("nan_a.ply") + ":9: vertex 1: property \"z\" is nan, not a finite"));
+  // A finite point the map sends outside the range of a double: named with its record.
+  put(path("far.xyz"), "1 2 3\n1e300 0 0\n");
+  const auto blow_up = [](PointCloudChunk& c) { c.xyz *= 1e10; };
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("far.xyz"), path("o.xyz"), blow_up); }),
+              HasSubstr(path("far.xyz") +
+                        ":2: the transform maps the point outside the range of a double, to "
+                        "(inf, 0, 0)"));
+  EXPECT_FALSE(fs::exists(path("o.xyz")));
+  EXPECT_FALSE(fs::exists(path("o.ply")));
+}
+
+TEST_F(PointCloudTest, HugeCoordinatesAreWrittenInFullAndReadBackExactly) {
+  // 1e200-sized values, and values needing all 17 significant digits, through every writer.
+  put(path("huge.xyz"),
+      "x y z nx ny nz\n1e200 -1.2345678901234567e200 5e-324 0 0 1\n"
+      "-1.7976931348623157e308 1.7976931348623157e308 0.1 0.6 0.8 0\n");
+  const Eigen::Matrix3Xd in = read_point_cloud_xyz(path("huge.xyz"));
+  const auto third = [](PointCloudChunk& c) { c.xyz /= 3.0; };  // inexact: full digits needed
+  const Eigen::Matrix3Xd expected = in / 3.0;
+  for (const PointCloudFormat f :
+       {PointCloudFormat::kText, PointCloudFormat::kCsv, PointCloudFormat::kPlyAscii,
+        PointCloudFormat::kPlyBinaryLittleEndian, PointCloudFormat::kPlyBinaryBigEndian,
+        PointCloudFormat::kPcdAscii, PointCloudFormat::kPcdBinary}) {
+    PointCloudOptions o;
+    o.output_format = f;
+    const std::string out = path(std::string("huge_") + point_cloud_format_name(f));
+    transform_point_cloud(path("huge.xyz"), out, third, o);
+    EXPECT_EQ(read_point_cloud_xyz(out), expected) << point_cloud_format_name(f);
+    EXPECT_EQ(detect_point_cloud_format(out),
+              f == PointCloudFormat::kCsv ? PointCloudFormat::kText : f);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Normals (item 3)
+
+// A text cloud with normals: x y z nx ny nz label.
+std::string normal_cloud(const Eigen::Matrix3Xd& p, const Eigen::Matrix3Xd& n) {
+  std::string s = "x y z nx ny nz label\n";
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    for (int k = 0; k < 3; ++k) s += std::to_string(p(k, i)) + " ";
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %d\n", n(0, i), n(1, i), n(2, i),
+                  static_cast<int>(7 * i));
+    s += buf;
+  }
+  return s;
+}
+
+// Reads back "x y z nx ny nz label" text: the normals.
+Eigen::Matrix3Xd read_normals(const std::string& text, std::vector<std::string>* labels) {
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    double x, y, z, a, b, c;
+    std::string label;
+    ls >> x >> y >> z >> a >> b >> c >> label;
+    v.insert(v.end(), {a, b, c});
+    if (labels) labels->push_back(label);
+  }
+  return Eigen::Map<const Eigen::Matrix3Xd>(v.data(), 3, static_cast<Eigen::Index>(v.size() / 3));
+}
+
+Eigen::Matrix3Xd random_unit(std::mt19937_64& rng, Eigen::Index n) {
+  Eigen::Matrix3Xd u = testing::random_points(rng, n, 1.0);
+  u.colwise().normalize();
+  return u;
+}
+
+TEST_F(PointCloudTest, NormalsAreRotatedBySimilarityInEveryFormat) {
+  std::mt19937_64 rng(13);
+  const Eigen::Index n = 200;
+  const Eigen::Matrix3Xd p = testing::random_points(rng, n, 50.0);
+  const Eigen::Matrix3Xd nrm = random_unit(rng, n);
+  put(path("n.xyz"), normal_cloud(p, nrm));
+  const Eigen::Matrix3d r = testing::random_rotation(rng);
+  const double s = 3.7;
+  const Eigen::Vector3d t(1000.0, -20.0, 5.0);
+  const auto map = [&](PointCloudChunk& c) { apply_affine(s * r, t, c); };
+  // text -> PLY (double normals) -> PCD binary -> PCD ascii -> text: the normals are R n at each
+  // step, the labels are kept.
+  PointCloudOptions o;
+  o.output_format = PointCloudFormat::kPlyBinaryBigEndian;
+  EXPECT_EQ(transform_point_cloud(path("n.xyz"), path("n.ply"), map, o).normals, "nx ny nz");
+  o.output_format = PointCloudFormat::kPcdBinary;
+  transform_point_cloud(path("n.ply"), path("n.pcd"), kIdentity, o);
+  o.output_format = PointCloudFormat::kPcdAscii;
+  transform_point_cloud(path("n.pcd"), path("n2.pcd"), kIdentity, o);
+  o.output_format = PointCloudFormat::kText;
+  transform_point_cloud(path("n2.pcd"), path("n_out.xyz"), kIdentity, o);
+  const std::string text = slurp(path("n_out.xyz"));
+  EXPECT_THAT(text, ::testing::StartsWith("x y z nx ny nz label\n"));
+  std::vector<std::string> labels;
+  const Eigen::Matrix3Xd got = read_normals(text, &labels);
+  ASSERT_EQ(got.cols(), n);
+  EXPECT_LT(testing::max_abs_diff(got, r * nrm), 1e-12);
+  EXPECT_EQ(labels[17], "119");
+  EXPECT_LT(testing::max_abs_diff(
+                read_point_cloud_xyz(path("n_out.xyz")),
+                Eigen::Matrix3Xd((s * r * read_point_cloud_xyz(path("n.xyz"))).colwise() + t)),
+            1e-9);
+  // And in one step, text -> text.
+  transform_point_cloud(path("n.xyz"), path("n1.xyz"), map);
+  EXPECT_LT(testing::max_abs_diff(read_normals(slurp(path("n1.xyz")), nullptr), r * nrm), 1e-12);
+}
+
+TEST_F(PointCloudTest, AffineNormalsStayPerpendicularToTheMappedSurface) {
+  // A plane through the origin with normal n, tangents t1, t2; the shear maps the tangents to
+  // A t1, A t2, and the mapped normal must be perpendicular to both (and of unit length).
+  std::mt19937_64 rng(7);
+  Eigen::Matrix3d a;
+  a << 1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.3, 0.0, 2.0;  // shear and anisotropic scale
+  const Eigen::Index n = 100;
+  const Eigen::Matrix3Xd nrm = random_unit(rng, n);
+  put(path("a.xyz"), normal_cloud(testing::random_points(rng, n, 10.0), nrm));
+  transform_point_cloud(path("a.xyz"), path("a_out.xyz"),
+                        [&](PointCloudChunk& c) { apply_affine(a, Eigen::Vector3d::Zero(), c); });
+  const Eigen::Matrix3Xd got = read_normals(slurp(path("a_out.xyz")), nullptr);
+  ASSERT_EQ(got.cols(), n);
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d ni = nrm.col(i);
+    const Eigen::Vector3d t1 = ni.unitOrthogonal(), t2 = ni.cross(t1);
+    worst = std::max({worst, std::abs(got.col(i).dot((a * t1).normalized())),
+                      std::abs(got.col(i).dot((a * t2).normalized())),
+                      std::abs(got.col(i).norm() - 1.0)});
+    EXPECT_GT(got.col(i).dot(a * ni), 0.0);  // the same side of the surface
+  }
+  EXPECT_LT(worst, 1e-12);
+  // The plain rotation R n would not be perpendicular: the test can fail.
+  const Eigen::Vector3d n0 = nrm.col(0), t0 = n0.unitOrthogonal();
+  EXPECT_GT(std::abs((a * n0).normalized().dot((a * t0).normalized())), 1e-3);
+}
+
+TEST_F(PointCloudTest, FloatNormalsAndOtherPropertiesOfPlyAndPcd) {
+  // PLY float normals come back as floats (rounded R n); red and label byte for byte.
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nproperty uchar red\nend_header\n";
+  for (int i = 0; i < 2; ++i) {
+    for (const float v : {1.0f * i, 2.0f, 3.0f, 1.0f, 0.0f, 0.0f}) put_bytes<float>(s, v, false);
+    put_bytes<std::uint8_t>(s, static_cast<std::uint8_t>(200 + i), false);
+  }
+  put(path("f.ply"), s);
+  Eigen::Matrix3d rz;  // 90 degrees about z: (1, 0, 0) -> (0, 1, 0)
+  rz << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  PointCloudOptions o;
+  o.output_format = PointCloudFormat::kPcdAscii;
+  transform_point_cloud(
+      path("f.ply"), path("f.pcd"),
+      [&](PointCloudChunk& c) { apply_affine(rz, Eigen::Vector3d::Zero(), c); }, o);
+  EXPECT_EQ(slurp(path("f.pcd")),
+            "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+            "FIELDS x y z nx ny nz red\nSIZE 8 8 8 4 4 4 1\nTYPE F F F F F F U\n"
+            "COUNT 1 1 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\n"
+            "DATA ascii\n-2 0 3 0 1 0 200\n-2 1 3 0 1 0 201\n");
+}
+
+// A transform file for the frame tests: similarity s R in the fit frame.
+TransformFile frame_transform(const std::string& fit, const Eigen::Matrix3d& r, double s) {
+  TransformFile tf;
+  tf.kind = TransformKind::kSimilarity;
+  tf.similarity.scale = s;
+  tf.similarity.rotation = r;
+  tf.similarity.translation = Eigen::Vector3d(10.0, -5.0, 2.0);
+  tf.source_frame = "local";
+  tf.target_frame = fit;
+  return tf;
+}
+
+TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
+  std::mt19937_64 rng(42);
+  const Eigen::Matrix3d r = testing::random_rotation(rng);
+  const double s = 1.5;
+  const std::string enu = "enu:47.3,9.4,420";  // far from utm:32N's central meridian (9 deg E)
+  PointCloudChunk c;
+  c.xyz = testing::random_points(rng, 50, 300.0);
+  c.normals = random_unit(rng, 50);
+  const PointCloudChunk in = c;
+
+  // ENU -> ECEF: a rigid frame change, normals rotated by R_enu^T (s R) exactly.
+  {
+    PointCloudChunk e = in;
+    CloudMap(frame_transform(enu, r, s), parse_frame("ecef"))(e);
+    const Eigen::Matrix3d to_ecef = LocalTangentFrame(parse_frame(enu)).rotation().transpose();
+    EXPECT_LT(testing::max_abs_diff(e.normals, to_ecef * r * in.normals), 1e-12);
+  }
+  // ENU -> UTM 32N: J^-T per point. Check against the point map itself: the image of every
+  // tangent direction (central differences of the mapped points, 1 m steps) is perpendicular to
+  // the mapped normal.
+  const TransformFile tf = frame_transform(enu, r, s);
+  const CloudMap utm(tf, parse_frame("utm:32N"));
+  PointCloudChunk u = in;
+  utm(u);
+  const auto map_point = [&](const Eigen::Vector3d& p) {
+    PointCloudChunk one;
+    one.xyz = p;
+    one.normals.resize(3, 0);
+    utm(one);
+    return Eigen::Vector3d(one.xyz.col(0));
+  };
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < in.xyz.cols(); ++i) {
+    const Eigen::Vector3d p = in.xyz.col(i), ni = in.normals.col(i);
+    EXPECT_EQ(u.xyz.col(i), map_point(p));
+    const Eigen::Vector3d t1 = ni.unitOrthogonal(), t2 = ni.cross(t1);
+    for (const Eigen::Vector3d& t : {t1, t2}) {
+      const Eigen::Vector3d image = (map_point(p + t) - map_point(p - t)) / 2.0;
+      worst = std::max(worst, std::abs(u.normals.col(i).dot(image.normalized())));
+    }
+    EXPECT_NEAR(u.normals.col(i).norm(), 1.0, 1e-15);
+  }
+  EXPECT_LT(worst, 1e-8);
+  // The grid convergence: a vertical wall facing true north, at the ENU origin, faces grid
+  // bearing -gamma in UTM: (E, N) = (-sin g, cos g).
+  TransformFile id = frame_transform(enu, Eigen::Matrix3d::Identity(), 1.0);
+  id.similarity.translation.setZero();
+  PointCloudChunk wall;
+  wall.xyz = Eigen::Vector3d::Zero();
+  wall.normals = Eigen::Vector3d(0.0, 1.0, 0.0);
+  CloudMap(id, parse_frame("utm:32N"))(wall);
+  const double g = grid_scale(parse_frame("utm:32N"), 47.3, 9.4).convergence_deg * M_PI / 180.0;
+  EXPECT_GT(std::abs(g), 0.004);  // about 0.3 degrees here: the check can fail
+  EXPECT_NEAR(wall.normals(0, 0), -std::sin(g), 1e-9);
+  EXPECT_NEAR(wall.normals(1, 0), std::cos(g), 1e-9);
+  EXPECT_NEAR(wall.normals(2, 0), 0.0, 1e-12);
+  // Normals in geodetic coordinates: refused.
+  PointCloudChunk geo = in;
+  EXPECT_THAT(error_of([&] { CloudMap(tf, parse_frame("geodetic"))(geo); }),
+              HasSubstr("normals, which cannot be expressed in geodetic coordinates"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// PCD (item 8)
+
+std::string pcd_header(const std::string& data, int points, const std::string& extra = "") {
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+         "FIELDS x y z normal_x normal_y normal_z rgb label\nSIZE 4 4 4 4 4 4 4 8\n"
+         "TYPE F F F F F F F U\nCOUNT 1 1 1 1 1 1 1 1\n" +
+         extra + "WIDTH " + std::to_string(points) +
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(points) + "\nDATA " +
+         data + "\n";
+}
+
+TEST_F(PointCloudTest, PcdIsStreamedAsciiAndBinaryAndKeepsNoReturnPoints) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  put(path("a.pcd"), pcd_header("ascii", 3) +
+                         "1 2 3 1 0 0 4.2108e+06 18446744073709551615\n"
+                         "nan nan nan nan nan nan 4.2108e+06 7\n"
+                         "4 5 6 0 0 1 1.5 9007199254740993\n");
+  Eigen::Matrix3d rz;
+  rz << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const auto map = [&](PointCloudChunk& c) {
+    EXPECT_EQ(c.xyz.cols(), 2);  // the no-return point is not handed to the map
+    apply_affine(rz, Eigen::Vector3d(0, 0, 10), c);
+  };
+  const PointCloudResult r = transform_point_cloud(path("a.pcd"), path("b.pcd"), map);
+  // (a computed inverse may carry -0 entries: the sign of a zero is not part of the check)
+  const auto no_negative_zero = [](std::string text) {
+    for (std::size_t at; (at = text.find(" -0 ")) != std::string::npos;) text.replace(at, 4, " 0 ");
+    return text;
+  };
+  EXPECT_EQ(r.points, 3);
+  EXPECT_EQ(r.no_return, 1);
+  EXPECT_EQ(r.normals, "normal_x normal_y normal_z");
+  EXPECT_EQ(no_negative_zero(slurp(path("b.pcd"))),
+            "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n"
+            "FIELDS x y z normal_x normal_y normal_z rgb label\nSIZE 8 8 8 4 4 4 4 8\n"
+            "TYPE F F F F F F F U\nCOUNT 1 1 1 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n"
+            "-2 1 13 0 1 0 4.2108e+06 18446744073709551615\n"
+            "nan nan nan nan nan nan 4.2108e+06 7\n"
+            "-5 4 16 0 0 1 1.5 9007199254740993\n");
+  // ascii -> binary -> ascii: the same records (64-bit integers exact, the NaN point kept; the
+  // float rgb in float's shortest form).
+  PointCloudOptions o;
+  o.output_format = PointCloudFormat::kPcdBinary;
+  transform_point_cloud(path("b.pcd"), path("c.pcd"), kIdentity, o);
+  EXPECT_THAT(slurp(path("c.pcd")), HasSubstr("\nDATA binary\n"));
+  EXPECT_EQ(slurp(path("c.pcd")).size(),
+            slurp(path("c.pcd")).find("DATA binary\n") + 12 + 3 * (3 * 8 + 4 * 4 + 8));
+  o.output_format = PointCloudFormat::kPcdAscii;
+  transform_point_cloud(path("c.pcd"), path("d.pcd"), kIdentity, o);
+  std::string b = slurp(path("b.pcd"));
+  for (std::size_t at; (at = b.find("4.2108e+06")) != std::string::npos;)
+    b.replace(at, 10, "4210800");
+  EXPECT_EQ(slurp(path("d.pcd")), b);
+  const Eigen::Matrix3Xd xyz = read_point_cloud_xyz(path("c.pcd"));
+  ASSERT_EQ(xyz.cols(), 2);  // the reader leaves no-return points out
+  EXPECT_EQ(xyz.col(1), Eigen::Vector3d(-5, 4, 16));
+  // To PLY or text, a no-return point is an error naming it, never dropped.
+  o.output_format = PointCloudFormat::kCsv;
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("a.pcd"), path("e.csv"), kIdentity, o); }),
+              HasSubstr(path("a.pcd") + ":13: point 1: a NaN \"no return\" point"));
+  o.output_format = PointCloudFormat::kText;
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("c.pcd"), path("e.xyz"), kIdentity, o); }),
+              HasSubstr(path("c.pcd") + ": point 1 (byte offset "));
+  // PLY cannot hold the 64-bit label.
+  put(path("ok.pcd"), pcd_header("ascii", 1) + "1 2 3 1 0 0 1 5\n");
+  o.output_format = PointCloudFormat::kPlyBinaryLittleEndian;
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("ok.pcd"), path("e.ply"), kIdentity, o); }),
+              HasSubstr("field \"label\" has a 64-bit integer type, which PLY cannot hold"));
+  EXPECT_FALSE(fs::exists(path("e.ply")));
+  EXPECT_FALSE(fs::exists(path("e.xyz")));
+  EXPECT_FALSE(fs::exists(path("e.csv")));
+  // A point with only some coordinates NaN is not a no-return point: an error.
+  put(path("part.pcd"), pcd_header("ascii", 1) + "1 nan 3 1 0 0 1 5\n");
+  EXPECT_THAT(error_of([&] { read_point_cloud_xyz(path("part.pcd")); }),
+              HasSubstr(":12: point 0: field \"y\" is nan, not a finite number"));
+  (void)nan;
+}
+
+TEST_F(PointCloudTest, PcdHeaderAndDataErrors) {
+  const std::string xyz = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n";
+  const struct {
+    const char* name;
+    std::string text;
+    std::string message;
+  } cases[] = {
+      {"wh.pcd", xyz + "COUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nPOINTS 3\nDATA ascii\n1 2 3\n",
+       ": bad PCD header: WIDTH 2 x HEIGHT 2 is not POINTS 3"},
+      {"count.pcd", xyz + "COUNT 1 1 3\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3 4 5\n",
+       ": PCD field \"z\" has COUNT 3; only COUNT 1 is supported"},
+      {"comp.pcd", xyz + "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n",
+       ":10: PCD DATA binary_compressed is not supported"},
+      {"view.pcd",
+       xyz + "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 1 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n"
+             "1 2 3\n",
+       ":9: VIEWPOINT is not the identity"},
+      {"type.pcd",
+       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nPOINTS 1\n"
+       "DATA ascii\n1 2 3\n",
+       ": PCD field \"z\": TYPE F SIZE 2 is not supported"},
+      {"over.pcd", xyz + "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n4 5 6\n",
+       ":12: data after the last declared record (the header declares POINTS 1"},
+      {"short.pcd", xyz + "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n",
+       ": truncated: point 1 of 2 (end of file after line 11)"},
+      {"half.pcd", xyz + "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\nnan 2 3\n",
+       ":11: point 0: field \"x\" is nan, not a finite number"},
+      {"bin.pcd",
+       xyz + "COUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" + std::string(20, '\0'),
+       ": truncated: point 1 of 2 (byte offset "},
+      {"bin2.pcd",
+       xyz + "COUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n" + std::string(13, '\0'),
+       ": data after the last declared record, at byte offset "},
+  };
+  for (const auto& c : cases) {
+    put(path(c.name), c.text);
+    EXPECT_THAT(error_of([&] { transform_point_cloud(path(c.name), path("o.pcd"), kIdentity); }),
+                HasSubstr(path(c.name) + c.message))
+        << c.name;
+    EXPECT_FALSE(fs::exists(path("o.pcd"))) << c.name;
+  }
+}
+
+TEST_F(PointCloudTest, EveryFormatWritesEveryOther) {
+  // A cloud with double normals and a uchar and a float attribute, through all 8 x 8 pairs:
+  // coordinates and normals exact (identity map), attributes equal.
+  std::string s =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nproperty double nx\nproperty double ny\nproperty double nz\n"
+      "property uchar red\nproperty float quality\nend_header\n"
+      "0.1 2 3 0.6 0.8 0 255 0.25\n-4 5.5 1e10 0 0 1 0 -1.5\n7 8 9 1 0 0 17 3\n";
+  put(path("src.ply"), s);
+  const std::vector<PointCloudFormat> formats = {PointCloudFormat::kText,
+                                                 PointCloudFormat::kCsv,
+                                                 PointCloudFormat::kPlyAscii,
+                                                 PointCloudFormat::kPlyBinaryLittleEndian,
+                                                 PointCloudFormat::kPlyBinaryBigEndian,
+                                                 PointCloudFormat::kPcdAscii,
+                                                 PointCloudFormat::kPcdBinary};
+  const Eigen::Matrix3Xd xyz = read_point_cloud_xyz(path("src.ply"));
+  for (const PointCloudFormat a : formats) {
+    PointCloudOptions o;
+    o.output_format = a;
+    const std::string pa = path(std::string("a_") + point_cloud_format_name(a));
+    transform_point_cloud(path("src.ply"), pa, kIdentity, o);
+    for (const PointCloudFormat b : formats) {
+      o.output_format = b;
+      const std::string pb = path(std::string("b_") + point_cloud_format_name(b));
+      const PointCloudResult r = transform_point_cloud(pa, pb, kIdentity, o);
+      EXPECT_EQ(r.points, 3);
+      EXPECT_EQ(r.normals, "nx ny nz")
+          << point_cloud_format_name(a) << " -> " << point_cloud_format_name(b);
+      EXPECT_EQ(read_point_cloud_xyz(pb), xyz);
+      // Back to ascii PLY: the same text as the source's records (attributes included).
+      o.output_format = PointCloudFormat::kText;
+      transform_point_cloud(pb, path("back.xyz"), kIdentity, o);
+      std::string back = slurp(path("back.xyz"));
+      std::replace(back.begin(), back.end(), ',', ' ');  // text keeps a csv input's commas
+      EXPECT_EQ(back,
+                "x y z nx ny nz red quality\n0.1 2 3 0.6 0.8 0 255 0.25\n"
+                "-4 5.5 1e+10 0 0 1 0 -1.5\n7 8 9 1 0 0 17 3\n")
+          << point_cloud_format_name(a) << " -> " << point_cloud_format_name(b);
+      fs::remove(path("back.xyz"));
+      fs::remove(pb);
+    }
+  }
 }
 
 TEST(PointCloudReference, ReadsPclPcdFiles) {
