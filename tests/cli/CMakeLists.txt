@@ -309,3 +309,4 @@ foreach(sig TERM INT)
   set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
+include(apply_formats.cmake)
