@@ -469,6 +469,18 @@ TEST_F(PointCloudTest, PlyDataBeyondTheDeclaredElementsIsAnError) {
   EXPECT_THAT(
       error_of([&] { transform_point_cloud(path("under_f.ply"), path("o.ply"), kIdentity); }),
       HasSubstr(":12: element face 0: list length of \"vertex_indices\" is not a count"));
+  // A corrupt list length of 2^32 - 1 items: an error naming the element, not 16 GB allocated.
+  std::string big =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uint int vertex_indices\nend_header\n";
+  for (int k = 0; k < 3; ++k) put_bytes<float>(big, 1.0f, false);
+  put_bytes<std::uint32_t>(big, 0xFFFFFFFFu, false);
+  big += "abcd";
+  put(path("biglist.ply"), big);
+  EXPECT_THAT(
+      error_of([&] { transform_point_cloud(path("biglist.ply"), path("o.ply"), kIdentity); }),
+      HasSubstr(path("biglist.ply") + ": truncated: element face 0 of 1"));
   // The faces themselves are checked and copied when correct.
   put(path("ok_f.ply"),
       "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
@@ -477,7 +489,7 @@ TEST_F(PointCloudTest, PlyDataBeyondTheDeclaredElementsIsAnError) {
   EXPECT_EQ(transform_point_cloud(path("ok_f.ply"), path("o.ply"), kIdentity).points, 2);
   EXPECT_THAT(slurp(path("o.ply")), ::testing::EndsWith("1 2 3\n4 5 6\n3 0 1 0\n"));
   fs::remove(path("o.ply"));
-  EXPECT_EQ(num_entries(), 5u);  // the inputs only
+  EXPECT_EQ(num_entries(), 6u);  // the inputs only
 }
 
 // ---------------------------------------------------------------------------------------------

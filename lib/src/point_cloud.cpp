@@ -1204,6 +1204,10 @@ class RecordReader : public Reader {
 
   void copy_binary_element(const PlyElement& e, std::int64_t& offset, std::ostream* out) {
     std::string block;
+    const auto flush = [&] {
+      if (out != nullptr) out->write(block.data(), static_cast<std::streamsize>(block.size()));
+      block.clear();
+    };
     for (std::int64_t r = 0; r < e.count; ++r) {
       for (const PlyProperty& p : e.properties) {
         if (!p.is_list) {
@@ -1218,14 +1222,18 @@ class RecordReader : public Reader {
                       ": negative list length at byte offset " +
                       std::to_string(offset - static_cast<std::int64_t>(cs)));
         }
-        take(block, static_cast<std::size_t>(items) * scalar_size(p.type), offset, e, r);
+        // In pieces: a (corrupt) count of 4e9 items must not allocate 16 GB.
+        auto bytes = static_cast<std::uint64_t>(items) * scalar_size(p.type);
+        while (bytes > 0) {
+          const auto piece = static_cast<std::size_t>(std::min<std::uint64_t>(bytes, 1u << 20));
+          take(block, piece, offset, e, r);
+          bytes -= piece;
+          if (block.size() >= (1u << 20)) flush();
+        }
       }
-      if (block.size() >= (1u << 20)) {
-        if (out != nullptr) out->write(block.data(), static_cast<std::streamsize>(block.size()));
-        block.clear();
-      }
+      if (block.size() >= (1u << 20)) flush();
     }
-    if (out != nullptr) out->write(block.data(), static_cast<std::streamsize>(block.size()));
+    flush();
   }
 
   void copy_ascii_element(const PlyElement& e, std::ostream* out) {

@@ -152,3 +152,5 @@ cloud_bad(pcd_points_mismatch ${_bad}/cloud_pcd_points_mismatch.pcd out.pcd 1
   [=[cloud_pcd_points_mismatch\.pcd: bad PCD header: WIDTH 2 x HEIGHT 2 is not POINTS 3]=])
 cloud_bad(pcd_compressed ${_bad}/cloud_pcd_compressed.pcd out.pcd 1
   [=[cloud_pcd_compressed\.pcd:11: PCD DATA binary_compressed is not supported]=])
+cli_case(cloud.apply_help ARGS --exit 0 --stdout "--output-type" --stdout "pcd_binary"
+  --stdout "csv comma-separated text" -- ${_bin} apply --help)
