@@ -573,7 +573,8 @@ Eigen::Matrix3Xd read_normals(const std::string& text, std::vector<std::string>*
     std::istringstream ls(line);
     double x, y, z, a, b, c;
     std::string label;
-    ls >> x >> y >> z >> a >> b >> c >> label;
+    ls >> x >> y >> z >> a >> b >> c;
+    ls >> label;  // absent in 6-column files
     v.insert(v.end(), {a, b, c});
     if (labels) labels->push_back(label);
   }
@@ -674,6 +675,37 @@ TEST_F(PointCloudTest, FloatNormalsAndOtherPropertiesOfPlyAndPcd) {
             "FIELDS x y z nx ny nz red\nSIZE 8 8 8 4 4 4 1\nTYPE F F F F F F U\n"
             "COUNT 1 1 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\n"
             "DATA ascii\n-2 0 3 0 1 0 200\n-2 1 3 0 1 0 201\n");
+}
+
+TEST_F(PointCloudTest, NormalsKeepTheirLengthAndAnIdentityKeepsThemExactly) {
+  // Float normals that are not exactly unit (as any float normal): an identity map gives back
+  // their bytes; a rotation keeps the length of a non-unit (here 2) normal.
+  std::string s =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nend_header\n";
+  const std::size_t data = s.size();
+  for (const float v :
+       {1.0f, 2.0f, 3.0f, 0.1f, 0.2f, 0.97467943f, 4.0f, 5.0f, 6.0f, 0.0f, 0.0f, 0.0f}) {
+    put_bytes<float>(s, v, false);
+  }
+  put(path("n.ply"), s);
+  transform_point_cloud(path("n.ply"), path("id.ply"), [](PointCloudChunk& c) {
+    apply_affine(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), c);
+  });
+  const std::string out = slurp(path("id.ply"));
+  const std::size_t d = out.find("end_header\n") + 11;
+  EXPECT_EQ(out.substr(d + 24, 12), s.substr(data + 12, 12));     // first normal, byte for byte
+  EXPECT_EQ(out.substr(d + 36 + 24, 12), std::string(12, '\0'));  // zero stays zero
+  put(path("two.xyz"), "x y z nx ny nz\n0 0 0 0 0 2\n");
+  std::mt19937_64 rng(5);
+  const Eigen::Matrix3d r = testing::random_rotation(rng);
+  transform_point_cloud(path("two.xyz"), path("two_out.xyz"), [&](PointCloudChunk& c) {
+    apply_affine(0.5 * r, Eigen::Vector3d::Zero(), c);
+  });
+  EXPECT_LT(testing::max_abs_diff(read_normals(slurp(path("two_out.xyz")), nullptr),
+                                  Eigen::Vector3d(2.0 * r.col(2))),
+            1e-15);
 }
 
 // A transform file for the frame tests: similarity s R in the fit frame.

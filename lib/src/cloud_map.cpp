@@ -7,6 +7,17 @@
 #include "georient/error.hpp"
 
 namespace georient {
+namespace {
+
+// J^-T n, scaled back to the length of n (unit normals stay unit, zero stays zero; for a
+// similarity this is R n).
+Eigen::Vector3d map_normal(const Eigen::Matrix3d& normal_map, const Eigen::Vector3d& n) {
+  const Eigen::Vector3d v = normal_map * n;
+  const double norm = v.norm();
+  return norm > 0.0 ? Eigen::Vector3d(v * (n.norm() / norm)) : v;
+}
+
+}  // namespace
 
 CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
     : source_(parse_frame(transform.source_frame)),
@@ -32,12 +43,8 @@ void CloudMap::operator()(PointCloudChunk& c) const {
   }
   if (same_frame_ && source_.kind != FrameKind::kGeodetic) {  // one affine map for all points
     c.xyz = (fit_from_source_.linear * c.xyz).colwise() + fit_from_source_.translation;
-    if (normals) {
-      c.normals = normal_map_ * c.normals;
-      for (Eigen::Index j = 0; j < n; ++j) {
-        const double norm = c.normals.col(j).norm();
-        if (norm > 0.0) c.normals.col(j) /= norm;
-      }
+    for (Eigen::Index j = 0; normals && j < n; ++j) {
+      c.normals.col(j) = map_normal(normal_map_, c.normals.col(j));
     }
     return;
   }
@@ -62,12 +69,7 @@ void CloudMap::operator()(PointCloudChunk& c) const {
         }
       }
       c.xyz.col(j) = z;
-      if (normals) {
-        Eigen::Vector3d v = normal_map * Eigen::Vector3d(c.normals.col(j));
-        const double norm = v.norm();
-        if (norm > 0.0) v /= norm;
-        c.normals.col(j) = v;
-      }
+      if (normals) c.normals.col(j) = map_normal(normal_map, c.normals.col(j));
     } catch (const PointMapError&) {
       throw;
     } catch (const Error& e) {

@@ -1674,10 +1674,12 @@ void apply_affine(const Eigen::Matrix3d& a, const Eigen::Vector3d& t, PointCloud
   chunk.xyz = (a * chunk.xyz).colwise() + t;
   if (chunk.normals.cols() == 0) return;
   const Eigen::Matrix3d normal_map = a.inverse().transpose();
-  chunk.normals = normal_map * chunk.normals;
   for (Index j = 0; j < chunk.normals.cols(); ++j) {
-    const double norm = chunk.normals.col(j).norm();
-    if (norm > 0.0) chunk.normals.col(j) /= norm;
+    const Eigen::Vector3d n = chunk.normals.col(j);
+    const Eigen::Vector3d v = normal_map * n;
+    const double norm = v.norm();
+    // The input's length is kept (unit normals stay unit); zero stays zero.
+    chunk.normals.col(j) = norm > 0.0 ? Eigen::Vector3d(v * (n.norm() / norm)) : v;
   }
 }
 

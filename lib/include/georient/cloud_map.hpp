@@ -5,14 +5,15 @@
 //     through ECEF, when they differ)--> z,
 // the same chain as apply_transform() (workflow.hpp). A normal n is a covector of the surface:
 // it is mapped by the inverse transpose of the Jacobian of that whole chain at the point,
-//     n' = J^-T n / |J^-T n|,   J = J_out(z)^-1 * J_fit(y) * A,
+//     n' = |n| J^-T n / |J^-T n|,   J = J_out(z)^-1 * J_fit(y) * A,
 // with J_fit = d ecef / d fit-coordinates and J_out = d ecef / d output-coordinates from
 // ecef_jacobian() (geodesy.hpp; closed forms: constant rotations for ENU, and for UTM/UPS the
 // grid convergence, the point scale and the height terms). So a normal is rotated by R for a
-// similarity in one frame, by A^-T renormalised for an affine map, and turned by the grid
-// convergence (and the tiny anisotropy of the height terms) into a UTM grid. A zero normal stays
-// zero. Normals in geodetic coordinates (lat, lon in degrees) have no metric meaning: a cloud
-// with normals and a geodetic source or output frame is refused.
+// similarity in one frame, by A^-T (rescaled to the normal's length) for an affine map, and
+// turned by the grid convergence (and the tiny anisotropy of the height terms) into a UTM grid.
+// A normal keeps its length (unit stays unit, zero stays zero). Normals in geodetic coordinates
+// (lat, lon in degrees) have no metric meaning: a cloud with normals and a geodetic source or
+// output frame is refused.
 #pragma once
 
 #include <Eigen/Core>

@@ -52,7 +52,8 @@
 // Normals. A cloud has normals when it has all three of nx ny nz or normal_x normal_y normal_z
 // (PLY/PCD names exactly; text header names in any case), of a floating-point type (PLY/PCD).
 // They are handed to the map with the coordinates and written back in their own type (a float
-// normal is rounded to float). Zero normals stay zero.
+// normal is rounded to float). A mapped normal keeps its length: unit normals stay unit, zero
+// normals stay zero, and an identity map gives back every normal exactly.
 //
 // Output coordinates are always written as double (PLY `property double x`, PCD TYPE F SIZE 8,
 // text in the shortest decimal form that reads back to the same double, std::to_chars; records
@@ -114,10 +115,10 @@ PointCloudFormat detect_point_cloud_format(const std::string& path);
 struct PointCloudChunk {
   /// 3 x n coordinates, to be mapped in place (n unchanged).
   Eigen::Matrix3Xd xyz;
-  /// 3 x n unit normals of the same points, or 3 x 0 when the cloud has none. A map x -> F(x)
-  /// must replace each by J^-T n / |J^-T n| with J the Jacobian of F at the point (for an affine
-  /// map x -> A x + t: A^-T n renormalised; R n for a similarity), so that a normal stays
-  /// perpendicular to the mapped surface; a zero normal stays zero.
+  /// 3 x n normals of the same points, or 3 x 0 when the cloud has none. A map x -> F(x) must
+  /// replace each by J^-T n rescaled to |n|, J the Jacobian of F at the point (for an affine map
+  /// x -> A x + t: A^-T n rescaled; R n for a similarity), so that a normal stays perpendicular
+  /// to the mapped surface and keeps its length (unit normals stay unit; zero stays zero).
   Eigen::Matrix3Xd normals;
 };
 
@@ -132,7 +133,8 @@ class PointMapError : public Error {
   Eigen::Index column;
 };
 
-/// x -> A x + t for the coordinates, n -> A^-T n renormalised for the normals (zero stays zero).
+/// x -> A x + t for the coordinates, n -> A^-T n rescaled to |n| for the normals (R n for
+/// A = s R; zero stays zero).
 void apply_affine(const Eigen::Matrix3d& a, const Eigen::Vector3d& t, PointCloudChunk& chunk);
 
 /// Options of transform_point_cloud().
