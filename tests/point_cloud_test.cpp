@@ -730,6 +730,32 @@ TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
   c.normals = random_unit(rng, 50);
   const PointCloudChunk in = c;
 
+  // One frame: R n for a similarity (to the last bit for the identity), A^-T n for an affine.
+  {
+    PointCloudChunk e = in;
+    CloudMap(frame_transform("local", r, s), parse_frame("local"))(e);
+    EXPECT_LT(testing::max_abs_diff(e.normals, r * in.normals), 1e-15);
+    EXPECT_LT(testing::max_abs_diff(e.xyz, Eigen::Matrix3Xd((s * r * in.xyz).colwise() +
+                                                            Eigen::Vector3d(10.0, -5.0, 2.0))),
+              1e-12);
+    PointCloudChunk same = in;
+    TransformFile identity = frame_transform("local", Eigen::Matrix3d::Identity(), 1.0);
+    identity.similarity.translation.setZero();
+    CloudMap(identity, parse_frame("local"))(same);
+    EXPECT_EQ(same.normals, in.normals);
+    TransformFile affine;
+    affine.kind = TransformKind::kAffine;
+    Eigen::Matrix3d a;
+    a << 2.0, 0.7, 0.0, 0.0, 1.0, -0.4, 0.1, 0.0, 0.5;
+    affine.affine = AffineTransform(a, Eigen::Vector3d::Zero());
+    PointCloudChunk sheared = in;
+    CloudMap(affine, parse_frame("local"))(sheared);
+    for (Eigen::Index i = 0; i < in.normals.cols(); ++i) {
+      const Eigen::Vector3d t = Eigen::Vector3d(in.normals.col(i)).unitOrthogonal();
+      EXPECT_LT(std::abs(sheared.normals.col(i).dot((a * t).normalized())), 1e-12);
+      EXPECT_NEAR(sheared.normals.col(i).norm(), 1.0, 1e-15);
+    }
+  }
   // ENU -> ECEF: a rigid frame change, normals rotated by R_enu^T (s R) exactly.
   {
     PointCloudChunk e = in;

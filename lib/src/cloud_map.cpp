@@ -26,6 +26,7 @@ CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
       fit_from_source_(transform.fit_from_source()),
       normal_map_(fit_from_source_.linear.inverse().transpose()),
       same_frame_(fit_ == output_frame) {
+  if (transform.kind != TransformKind::kAffine) rotation_ = transform.similarity.rotation;
   if (!same_frame_ && (fit_.kind == FrameKind::kLocal || output_.kind == FrameKind::kLocal)) {
     throw Error("cannot convert from the fit frame '" + to_string(fit_) + "' to '" +
                 to_string(output_) + "': a local frame has no geodetic meaning");
@@ -43,7 +44,12 @@ void CloudMap::operator()(PointCloudChunk& c) const {
   }
   if (same_frame_ && source_.kind != FrameKind::kGeodetic) {  // one affine map for all points
     c.xyz = (fit_from_source_.linear * c.xyz).colwise() + fit_from_source_.translation;
-    for (Eigen::Index j = 0; normals && j < n; ++j) {
+    if (!normals) return;
+    if (rotation_) {  // A = s R: A^-T n rescaled to |n| is R n
+      c.normals = *rotation_ * c.normals;
+      return;
+    }
+    for (Eigen::Index j = 0; j < n; ++j) {
       c.normals.col(j) = map_normal(normal_map_, c.normals.col(j));
     }
     return;

@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+
 #include "georient/geodesy.hpp"
 #include "georient/point_cloud.hpp"
 #include "georient/transform_file.hpp"
@@ -40,8 +42,9 @@ class CloudMap {
  private:
   Frame source_, fit_, output_;
   AffineTransform fit_from_source_;
-  Eigen::Matrix3d normal_map_;  // A^-T
-  bool same_frame_ = true;      // fit frame == output frame
+  Eigen::Matrix3d normal_map_;               // A^-T
+  std::optional<Eigen::Matrix3d> rotation_;  // R of a similarity or rigid transform
+  bool same_frame_ = true;                   // fit frame == output frame
 };
 
 }  // namespace georient
