@@ -24,9 +24,11 @@ struct IcpArgs {
 void add_options(CLI::App& app, IcpArgs& a) {
   CLI::App* s = app.add_subcommand(
       "icp", "Register a source cloud onto a target cloud by point-to-point ICP (k-d tree).");
-  s->add_option("source", a.source, "Source cloud (PLY, xyz text, PCD ascii): the one that moves")
+  s->add_option("source", a.source,
+                "Source cloud (PLY, PCD ascii or binary, xyz text): the one that moves")
       ->required();
-  s->add_option("target", a.target, "Target cloud (PLY, xyz text, PCD ascii)")->required();
+  s->add_option("target", a.target, "Target cloud (PLY, PCD ascii or binary, xyz text)")
+      ->required();
   s->add_option(
       "--method", a.method,
       "Inner closed form: " + method_list() + " (default exact_so3; Makovetskii's PtP_es)");
