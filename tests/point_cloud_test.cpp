@@ -396,6 +396,9 @@ TEST_F(PointCloudTest, UnrecognisedTextIsAnErrorNamingLineAndCause) {
         << c.name;
     EXPECT_FALSE(fs::exists(path("out.xyz"))) << c.name;
   }
+  // A UTF-8 byte order mark before the header is not part of the first name.
+  put(path("bom.xyz"), "\xEF\xBB\xBFx y z\n1 2 3\n");
+  EXPECT_EQ(read_point_cloud_xyz(path("bom.xyz")).col(0), Eigen::Vector3d(1, 2, 3));
   // A header is only a line naming x y z first and further names (CloudCompare's //X accepted).
   put(path("cc.txt"), "//X,Y,Z,R,G,B,Nx,Ny,Nz\n1,2,3,10,20,30,1,0,0\n");
   const PointCloudResult r = transform_point_cloud(path("cc.txt"), path("cc_out.txt"), kShift);

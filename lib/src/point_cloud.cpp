@@ -138,6 +138,11 @@ void strip_cr(std::string& line) {
   if (!line.empty() && line.back() == '\r') line.pop_back();
 }
 
+// A UTF-8 byte order mark before the first line of a text cloud (as some Windows tools write).
+void strip_bom(std::string& line) {
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+}
+
 bool is_blank_line(const std::string& line) {
   return std::all_of(line.begin(), line.end(), [](char c) { return is_space(c); });
 }
@@ -763,6 +768,9 @@ Layout read_pcd_header(InputFile& f) {
   }
   if (width < 0) throw Error(f.path + ": bad PCD header: no WIDTH");
   if (height < 0) height = 1;
+  if (width > 0 && height > std::numeric_limits<std::int64_t>::max() / width) {
+    throw Error(f.path + ": bad PCD header: WIDTH x HEIGHT overflows");
+  }
   if (points < 0) points = width * height;
   if (width * height != points) {
     throw Error(f.path + ": bad PCD header: WIDTH " + std::to_string(width) + " x HEIGHT " +
@@ -818,6 +826,7 @@ Layout scan_text_layout(const std::string& path) {
   std::size_t columns = 3;
   while (std::getline(f.in, line)) {
     ++line_number;
+    if (line_number == 1) strip_bom(line);
     if (line.find('\0') != std::string::npos) break;  // the reader reports it, with the line
     std::size_t first = 0;
     while (first < line.size() && is_space(line[first])) ++first;
@@ -940,6 +949,7 @@ class TextReader : public Reader {
       std::string& line = c.lines[static_cast<std::size_t>(c.size)];
       if (!std::getline(f_.in, line)) break;
       ++line_number_;
+      if (line_number_ == 1) strip_bom(line);
       non_empty_ = true;
       if (!parse_line(line, c)) {
         c.passthrough.push_back({c.size, line, line_number_ == l_.text_header_line});

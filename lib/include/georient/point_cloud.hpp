@@ -15,7 +15,8 @@
 // Formats
 //  - kText / kCsv: one point per line, x y z first, separated by whitespace or by commas (decided
 //    per line: a line containing ',' is comma separated). Blank lines and lines starting with '#'
-//    are copied through. One header line is allowed before the first point; a line is a header
+//    are copied through (a UTF-8 byte order mark before the first line is dropped). One header
+//    line is allowed before the first point; a line is a header
 //    only when it starts with the names x y z (any case; CloudCompare's "//X" is accepted) and
 //    every further field is a name (a letter or '_' first, then letters, digits, '_', '.', '-').
 //    Anything else that is not three finite numbers is an error naming file:line, the column and
