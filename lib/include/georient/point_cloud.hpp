@@ -16,9 +16,12 @@
 //  - kText / kCsv: one point per line, x y z first, separated by whitespace or by commas (decided
 //    per line: a line containing ',' is comma separated). Blank lines and lines starting with '#'
 //    are copied through (a UTF-8 byte order mark before the first line is dropped). One header
-//    line is allowed before the first point; a line is a header
-//    only when it starts with the names x y z (any case; CloudCompare's "//X" is accepted) and
-//    every further field is a name (a letter or '_' first, then letters, digits, '_', '.', '-').
+//    line is allowed before the first point. A line is a header only when it starts with the
+//    column names x y z (any case; CloudCompare's "//X" is accepted) and every further field is
+//    a name (a letter or '_' first, then letters, digits, '_', '.', '-'): the known names with a
+//    role are x, y, z and the normals nx ny nz / normal_x normal_y normal_z; any other name (r g
+//    b, red green blue alpha, intensity, label, scalar_*, ...) names a column copied as it is.
+//    So "hello world foo", "id x y z" or "e n h" are not headers.
 //    Anything else that is not three finite numbers is an error naming file:line, the column and
 //    the cause ("hello world foo", "1.0;2.0;3.0", "1 2 3x", "1 2 1e400", "inf", a NUL byte, shown
 //    escaped as \x00). Every point line must have the same number of columns as the first, and as
