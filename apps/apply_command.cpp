@@ -33,8 +33,8 @@ void add_options(CLI::App& app, ApplyArgs& a) {
   s->add_option("--to", a.to,
                 "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N");
   s->add_option("--input-type", a.input_type,
-                "auto (PLY/PCD by their first bytes, .xyz and .pts, are clouds; else "
-                "coordinates), coordinates, cloud");
+                "auto (clouds: PLY and PCD by their first bytes, and .ply .pcd .xyz .pts "
+                "files; else coordinates; LAS is refused), coordinates, cloud");
   s->add_option("--output-type", a.output_type,
                 "Point-cloud output format (default: from the output's extension: .ply keeps a PLY "
                 "input's encoding, else binary little endian; .pcd keeps a PCD input's, else "
