@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -342,6 +343,27 @@ TEST_F(PointCloudTest, StreamsInChunks) {
     EXPECT_EQ(out(0, i), 0.5 * i);
     EXPECT_EQ(out(2, i), static_cast<double>(static_cast<float>(1000.0f + i)) - 1000.0);
   }
+}
+
+TEST_F(PointCloudTest, ManyCommentsAreStreamedInOrder) {
+  // More comment lines than a chunk holds, between points and at the end: all copied, in order.
+  std::string text = "1 2 3\n";
+  for (int i = 0; i < 25; ++i) text += "# c" + std::to_string(i) + "\n";
+  text += "4 5 6\n";
+  for (int i = 0; i < 25; ++i) text += "# d" + std::to_string(i) + "\n";
+  put(path("c.xyz"), text);
+  PointCloudOptions o;
+  o.chunk_size = 4;
+  std::vector<Eigen::Index> sizes;
+  EXPECT_EQ(transform_point_cloud(
+                path("c.xyz"), path("c_out.xyz"),
+                [&](PointCloudChunk& c) { sizes.push_back(c.xyz.cols()); }, o)
+                .points,
+            2);
+  EXPECT_EQ(slurp(path("c_out.xyz")), text);
+  EXPECT_EQ(std::accumulate(sizes.begin(), sizes.end(), Eigen::Index{0}), 2);
+  EXPECT_GT(sizes.size(), 2u);  // the comments were split over chunks of at most 4 lines
+  EXPECT_EQ(read_point_cloud_xyz(path("c.xyz")).cols(), 2);
 }
 
 TEST_F(PointCloudTest, MapChangingThePointCountIsRejected) {

@@ -945,9 +945,14 @@ class TextReader : public Reader {
   }
   bool read_chunk(Chunk& c, Index max_points) override {
     c.start(l_, max_points, read_);
-    while (c.size < max_points) {
+    bool at_end = false;
+    // Comments count towards the chunk too: memory stays O(chunk) for any number of them.
+    while (c.size < max_points && static_cast<Index>(c.passthrough.size()) < max_points) {
       std::string& line = c.lines[static_cast<std::size_t>(c.size)];
-      if (!std::getline(f_.in, line)) break;
+      if (!std::getline(f_.in, line)) {
+        at_end = true;
+        break;
+      }
       ++line_number_;
       if (line_number_ == 1) strip_bom(line);
       non_empty_ = true;
@@ -957,11 +962,12 @@ class TextReader : public Reader {
     }
     if (f_.in.bad()) throw Error(f_.path + ": read error");
     c.finish_points(l_);
-    if (c.size == 0) {
+    if (c.size == 0 && at_end) {
       for (auto& p : c.passthrough) trailing.push_back(std::move(p));
       c.passthrough.clear();
+      return false;
     }
-    return c.size > 0;
+    return true;  // points, or (many) lines to copy before the next point
   }
   void finish(std::ostream*) override {
     if (read_ > 0) return;
