@@ -418,6 +418,13 @@ TEST_F(PointCloudTest, UnrecognisedTextIsAnErrorNamingLineAndCause) {
         << c.name;
     EXPECT_FALSE(fs::exists(path("out.xyz"))) << c.name;
   }
+  // Leica PTS: a first line with the point count, checked.
+  put(path("a.pts"), "2\n1 2 3 -5 10 20 30\n4 5 6 -4 11 21 31\n");
+  EXPECT_EQ(transform_point_cloud(path("a.pts"), path("a_out.pts"), kShift).points, 2);
+  EXPECT_EQ(slurp(path("a_out.pts")), "2\n2 4 6 -5 10 20 30\n5 7 9 -4 11 21 31\n");
+  put(path("b.pts"), "3\n1 2 3 -5 10 20 30\n4 5 6 -4 11 21 31\n");
+  EXPECT_THAT(error_of([&] { read_point_cloud_xyz(path("b.pts")); }),
+              HasSubstr(path("b.pts") + ":1: the point count line says 3 points, the file has 2"));
   // A UTF-8 byte order mark before the header is not part of the first name.
   put(path("bom.xyz"), "\xEF\xBB\xBFx y z\n1 2 3\n");
   EXPECT_EQ(read_point_cloud_xyz(path("bom.xyz")).col(0), Eigen::Vector3d(1, 2, 3));

@@ -456,6 +456,8 @@ struct Layout {
   std::int64_t height = 1;
   // text
   std::int64_t text_header_line = 0;  // line number of the header line, 0 when none
+  std::int64_t pts_count_line = 0;    // line number of a Leica PTS point-count line, 0 when none
+  std::int64_t pts_count = -1;        // the count it states
   int unnamed_columns = 0;
 
   bool has_normals() const { return role[3] >= 0; }
@@ -832,6 +834,13 @@ Layout scan_text_layout(const std::string& path) {
     while (first < line.size() && is_space(line[first])) ++first;
     if (first == line.size() || line[first] == '#') continue;
     split_fields(line, true, fields);
+    std::int64_t count = -1;
+    if (l.pts_count_line == 0 && fields.size() == 1 &&
+        parse_number(field(line, fields[0]), count) && count >= 0) {
+      l.pts_count_line = line_number;  // Leica PTS: the first line is the number of points
+      l.pts_count = count;
+      continue;
+    }
     if (is_header(line, fields)) {
       l.text_header_line = line_number;
       for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -970,6 +979,11 @@ class TextReader : public Reader {
     return true;  // points, or (many) lines to copy before the next point
   }
   void finish(std::ostream*) override {
+    if (l_.pts_count >= 0 && read_ != l_.pts_count) {
+      throw Error(f_.path + ":" + std::to_string(l_.pts_count_line) +
+                  ": the point count line says " + std::to_string(l_.pts_count) +
+                  " points, the file has " + std::to_string(read_));
+    }
     if (read_ > 0) return;
     if (!non_empty_) throw Error(f_.path + ": empty file, no points");
     throw Error(f_.path + ": no points (" + std::to_string(line_number_) +
@@ -988,7 +1002,7 @@ class TextReader : public Reader {
     std::size_t first = 0;
     while (first < line.size() && is_space(line[first])) ++first;
     if (first == line.size() || line[first] == '#') return false;
-    if (line_number_ == l_.text_header_line) return false;
+    if (line_number_ == l_.text_header_line || line_number_ == l_.pts_count_line) return false;
     split_fields(line, true, fields_);
     if (fields_.size() < 3) {
       throw Error(loc() + std::to_string(fields_.size()) +

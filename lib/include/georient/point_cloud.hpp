@@ -21,7 +21,9 @@
 //    a name (a letter or '_' first, then letters, digits, '_', '.', '-'): the known names with a
 //    role are x, y, z and the normals nx ny nz / normal_x normal_y normal_z; any other name (r g
 //    b, red green blue alpha, intensity, label, scalar_*, ...) names a column copied as it is.
-//    So "hello world foo", "id x y z" or "e n h" are not headers.
+//    So "hello world foo", "id x y z" or "e n h" are not headers. A first line holding one
+//    non-negative integer is a Leica PTS point count: copied through, and the file must then
+//    have exactly that many points.
 //    Anything else that is not three finite numbers is an error naming file:line, the column and
 //    the cause ("hello world foo", "1.0;2.0;3.0", "1 2 3x", "1 2 1e400", "inf", a NUL byte, shown
 //    escaped as \x00). Every point line must have the same number of columns as the first, and as
