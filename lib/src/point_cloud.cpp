@@ -475,11 +475,12 @@ struct Layout {
   }
 };
 
+constexpr const char* kNormalNames[2][3] = {{"nx", "ny", "nz"},
+                                            {"normal_x", "normal_y", "normal_z"}};
+
 // Finds x y z and the normals among the field names (`any_case` for text headers).
 void assign_roles(Layout& l, const std::string& path) {
   const bool any_case = family(l.format) == Family::kText;
-  static const char* const kNormalNames[2][3] = {{"nx", "ny", "nz"},
-                                                 {"normal_x", "normal_y", "normal_z"}};
   std::array<std::array<int, 3>, 2> normal{{{{-1, -1, -1}}, {{-1, -1, -1}}}};
   for (std::size_t i = 0; i < l.fields.size(); ++i) {
     const std::string n = any_case ? lower(l.fields[i].name) : l.fields[i].name;
