@@ -1160,17 +1160,52 @@ class RecordReader : public Reader {
     }
     const int roles = l_.has_normals() ? 6 : 3;
     const Field* f[6] = {};
-    for (int r = 0; r < roles; ++r) f[r] = &l_.fields[static_cast<std::size_t>(l_.role[r])];
+    Scalar common = Scalar::kFloat32;  // the one type of all role fields, if they share one
+    for (int r = 0; r < roles; ++r) {
+      f[r] = &l_.fields[static_cast<std::size_t>(l_.role[r])];
+      if (r == 0) common = f[r]->type;
+      if (f[r]->type != common || (common != Scalar::kFloat32 && common != Scalar::kFloat64)) {
+        common = Scalar::kInt8;  // mixed or integer: the general decoder
+      }
+    }
+    if (!swap_ && common == Scalar::kFloat32) {
+      decode_roles<float>(c, n, f, roles);
+    } else if (!swap_ && common == Scalar::kFloat64) {
+      decode_roles<double>(c, n, f, roles);
+    } else {
+      for (Index i = 0; i < n; ++i) {
+        const char* record = c.raw.data() + static_cast<std::size_t>(i) * rs;
+        for (int k = 0; k < 3; ++k) {
+          c.pub.xyz(k, i) = decode_scalar(record + f[k]->offset, f[k]->type, swap_);
+        }
+        for (int k = 3; k < roles; ++k) {
+          c.pub.normals(k - 3, i) = decode_scalar(record + f[k]->offset, f[k]->type, swap_);
+        }
+      }
+    }
     for (Index i = 0; i < n; ++i) {
-      const char* record = c.raw.data() + static_cast<std::size_t>(i) * rs;
-      for (int k = 0; k < 3; ++k) {
-        c.pub.xyz(k, i) = decode_scalar(record + f[k]->offset, f[k]->type, swap_);
-      }
-      for (int k = 3; k < roles; ++k) {
-        c.pub.normals(k - 3, i) = decode_scalar(record + f[k]->offset, f[k]->type, swap_);
-      }
       if (!c.pub.xyz.col(i).allFinite() || (roles == 6 && !c.pub.normals.col(i).allFinite())) {
         check_point(c, i);
+      }
+    }
+  }
+
+  // The common case (every role field float, or every one double, in host byte order) without
+  // the per-value type switch.
+  template <typename T>
+  void decode_roles(Chunk& c, Index n, const Field* const* f, int roles) {
+    const std::size_t rs = l_.record_size;
+    std::size_t offset[6] = {};
+    for (int r = 0; r < roles; ++r) offset[r] = f[r]->offset;
+    double* xyz = c.pub.xyz.data();
+    double* normals = c.pub.normals.data();
+    for (Index i = 0; i < n; ++i) {
+      const char* record = c.raw.data() + static_cast<std::size_t>(i) * rs;
+      T v[6];
+      for (int r = 0; r < roles; ++r) std::memcpy(&v[r], record + offset[r], sizeof(T));
+      for (int k = 0; k < 3; ++k) xyz[3 * i + k] = v[k];
+      if (roles == 6) {
+        for (int k = 0; k < 3; ++k) normals[3 * i + k] = v[3 + k];
       }
     }
   }
