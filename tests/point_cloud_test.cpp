@@ -25,6 +25,7 @@
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
 #include "georient/transform_file.hpp"
+#include "georient/workflow.hpp"
 #include "test_util.hpp"
 
 namespace georient {
@@ -838,6 +839,23 @@ TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
   PointCloudChunk geo = in;
   EXPECT_THAT(error_of([&] { CloudMap(tf, parse_frame("geodetic"))(geo); }),
               HasSubstr("normals, which cannot be expressed in geodetic coordinates"));
+}
+
+TEST(CloudMap, PointsMatchApplyTransformInEveryOutputFrame) {
+  // The cloud path and the coordinate path (apply_transform) map points the same way.
+  std::mt19937_64 rng(3);
+  const TransformFile tf =
+      frame_transform("enu:47.3,9.4,420", testing::random_rotation(rng), 1.0 + 1e-5);
+  const Eigen::Matrix3Xd p = testing::random_points(rng, 40, 500.0);
+  for (const char* out : {"enu:47.3,9.4,420", "ecef", "geodetic", "utm:32N", "utm:33N"}) {
+    PointCloudChunk c;
+    c.xyz = p;
+    c.normals.resize(3, 0);
+    CloudMap(tf, parse_frame(out))(c);
+    const Eigen::Matrix3Xd expected = apply_transform(tf, parse_frame(out), p);
+    const double tolerance = std::string(out) == "geodetic" ? 1e-12 : 1e-8;  // deg : m
+    EXPECT_LT(testing::max_abs_diff(c.xyz, expected), tolerance) << out;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

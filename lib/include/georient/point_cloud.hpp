@@ -44,7 +44,9 @@
 //    are copied unchanged when the output encoding equals the input's; converting a file with
 //    such elements is rejected naming the element. Every declared element is checked: data after
 //    the declared vertices/elements (a header that under-counts) is an error naming the byte
-//    offset (binary) or line (ascii), as is a file that ends early (over-count).
+//    offset (binary) or line (ascii), as is a file that ends early (over-count). A PLY or PCD
+//    header declaring 0 points is an explicit empty cloud (written as one), unlike a text file
+//    without points.
 //  - kPcdAscii, kPcdBinary: PCL's PCD v0.7 (and .5/.6 headers) with DATA ascii or binary
 //    (binary_compressed is refused by name). Fields of COUNT 1 and TYPE F (SIZE 4, 8), I or U
 //    (SIZE 1, 2, 4, 8); x, y, z required. WIDTH x HEIGHT must equal POINTS. Binary PCD is
