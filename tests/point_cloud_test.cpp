@@ -858,6 +858,18 @@ TEST(CloudMap, PointsMatchApplyTransformInEveryOutputFrame) {
   }
 }
 
+TEST_F(PointCloudTest, APointTheFrameChangeCannotMapIsNamedWithItsLine) {
+  put(path("far.xyz"), "# one point\n1 2 3\n");
+  const CloudMap map(frame_transform("enu:47.3,9.4,420", Eigen::Matrix3d::Identity(), 1.0),
+                     parse_frame("utm:40N"));  // 30 zones away
+  EXPECT_THAT(error_of([&] {
+                transform_point_cloud(path("far.xyz"), path("o.xyz"),
+                                      [&](PointCloudChunk& c) { map(c); });
+              }),
+              HasSubstr(path("far.xyz") + ":2: "));
+  EXPECT_FALSE(fs::exists(path("o.xyz")));
+}
+
 // ---------------------------------------------------------------------------------------------
 // PCD (item 8)
 

@@ -1663,7 +1663,8 @@ void map_chunk(Chunk& c, const PointCloudMap& map, const Layout& l, const std::s
   try {
     map(*target);
   } catch (const PointMapError& e) {
-    throw Error(where(l, path, c, column(std::clamp<Index>(e.column, 0, m - 1))) + ": " + e.what());
+    if (e.column < 0 || e.column >= m) throw Error(path + ": " + e.what());
+    throw Error(where(l, path, c, column(e.column)) + ": " + e.what());
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
