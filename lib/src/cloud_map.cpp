@@ -27,6 +27,10 @@ CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
       normal_map_(fit_from_source_.linear.inverse().transpose()),
       same_frame_(fit_ == output_frame) {
   if (transform.kind != TransformKind::kAffine) rotation_ = transform.similarity.rotation;
+  if (!same_frame_ && (fit_.kind == FrameKind::kEnu || fit_.kind == FrameKind::kEcef)) {
+    // Their Jacobian is the same at every point (a rotation): J_fit^-T A^-T once.
+    fit_normal_ = ecef_jacobian(fit_, Eigen::Vector3d::Zero()).inverse().transpose() * normal_map_;
+  }
   if (!same_frame_ && (fit_.kind == FrameKind::kLocal || output_.kind == FrameKind::kLocal)) {
     throw Error("cannot convert from the fit frame '" + to_string(fit_) + "' to '" +
                 to_string(output_) + "': a local frame has no geodetic meaning");
@@ -69,9 +73,12 @@ void CloudMap::operator()(PointCloudChunk& c) const {
         z = from_ecef(output_, to_ecef(fit_, y));
         if (normals) {
           // J^-T = J_out^T * J_fit^-T * A^-T (see the file comment of cloud_map.hpp).
-          const Eigen::Matrix3d j_fit = ecef_jacobian(fit_, y);
           const Eigen::Matrix3d j_out = ecef_jacobian(output_, z);
-          normal_map = j_out.transpose() * j_fit.inverse().transpose() * normal_map_;
+          normal_map =
+              j_out.transpose() *
+              (fit_normal_
+                   ? *fit_normal_
+                   : Eigen::Matrix3d(ecef_jacobian(fit_, y).inverse().transpose() * normal_map_));
         }
       }
       c.xyz.col(j) = z;

@@ -42,9 +42,10 @@ class CloudMap {
  private:
   Frame source_, fit_, output_;
   AffineTransform fit_from_source_;
-  Eigen::Matrix3d normal_map_;               // A^-T
-  std::optional<Eigen::Matrix3d> rotation_;  // R of a similarity or rigid transform
-  bool same_frame_ = true;                   // fit frame == output frame
+  Eigen::Matrix3d normal_map_;                 // A^-T
+  std::optional<Eigen::Matrix3d> rotation_;    // R of a similarity or rigid transform
+  std::optional<Eigen::Matrix3d> fit_normal_;  // J_fit^-T A^-T when J_fit is constant
+  bool same_frame_ = true;                     // fit frame == output frame
 };
 
 }  // namespace georient
