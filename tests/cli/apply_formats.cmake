@@ -38,12 +38,14 @@ function(cloud_bad name input out code regex)
 endfunction()
 
 set(_ply ${_sample}/model_cloud.ply)  # ascii PLY: double x y z, uchar red green blue
+# Its first vertex is 5.804656 -18.068659 -4.760319 202 222 90 (sample seed 20261215);
+# transform_local.json maps it to 2 x + (100, 200, 300) = 111.609312 163.862682 290.479362.
 
 # Item 1: the writer follows the output's extension; --output-type overrides it.
 cloud_ok(ply_to_xyz ${_tl} ${_ply} m.xyz STDOUT [=[400 points -> .*m\.xyz \(local, text\)]=]
-  CHECKS [=[^x y z red green blue$]=] [=[^135\.559244 231\.87355 299\.7059 121 141 90$]=])
+  CHECKS [=[^x y z red green blue$]=] [=[^111\.609312 163\.862682 290\.479362 202 222 90$]=])
 cloud_ok(ply_to_csv ${_tl} ${_ply} m.csv CHECKS [=[^x,y,z,red,green,blue$]=]
-  [=[^135\.559244,231\.87355,299\.7059,121,141,90$]=])
+  [=[^111\.609312,163\.862682,290\.479362,202,222,90$]=])
 cloud_ok(ply_to_txt ${_tl} ${_ply} m.txt CHECKS [=[^x y z red green blue$]=])
 cloud_ok(ply_to_pcd ${_tl} ${_ply} m.pcd STDOUT [=[\(local, pcd_binary\)]=]
   CHECKS [=[^FIELDS x y z red green blue$]=] [=[^SIZE 8 8 8 1 1 1$]=] [=[^TYPE F F F U U U$]=]
@@ -53,7 +55,7 @@ cloud_ok(xyz_to_ply ${_tl} ${_good}/cloud_normals.xyz n.ply
   CHECKS [=[^format binary_little_endian 1\.0$]=] [=[^property double nx$]=]
   [=[^property double intensity$]=])
 cloud_ok(output_type_pcd_ascii ${_tl} ${_ply} m.data OPTIONS --output-type pcd_ascii
-  STDOUT [=[pcd_ascii]=] CHECKS [=[^DATA ascii$]=] [=[^135\.559244 231\.87355 299\.7059 121 141 90$]=])
+  STDOUT [=[pcd_ascii]=] CHECKS [=[^DATA ascii$]=] [=[^111\.609312 163\.862682 290\.479362 202 222 90$]=])
 cloud_ok(output_type_big_endian ${_tl} ${_ply} be.ply OPTIONS --output-type ply_binary_big_endian
   CHECKS [=[^format binary_big_endian 1\.0$]=])
 cloud_ok(pcd_binary_to_xyz ${_tl} ${_cg}/cloud_binary.pcd b.xyz CHECKS [=[^x y z intensity$]=]
