@@ -64,6 +64,8 @@ Frame file_frame(const std::string& spec, const std::string& path, const char* k
 }
 
 int run(const ApplyArgs& a) {
+  check_outputs({{"the transform", a.transform}, {"the input", a.input}},
+                {{"the output", a.output}}, false);
   const TransformFile tf = read_transform_file(a.transform);
   const Frame source_frame = file_frame(tf.source_frame, a.transform, "source_frame");
   // The fit frame is parsed again in apply_transform; checked here so that a bad one names the

@@ -1,8 +1,8 @@
 // georient batch: run the solve jobs of a manifest in parallel (batch.hpp does the work).
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): POSIX sigaction
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -22,6 +22,22 @@ struct BatchArgs {
   int jobs = 0;
   bool resume = false, quiet = false;
 };
+
+// Every report and summary of the run against every input of it (check_outputs).
+void check_batch_outputs(const std::string& manifest_path, const Manifest& manifest,
+                         const Shard& shard, const std::string& stem) {
+  std::vector<NamedPath> inputs{{"the manifest", manifest_path}}, outputs;
+  for (const BatchJob& job : manifest.jobs) {
+    if (!in_shard(job.index, shard)) continue;
+    inputs.push_back({"the model of job " + job.id, job.request.model_path});
+    inputs.push_back({"the control of job " + job.id, job.request.control_path});
+    outputs.push_back({"the text report of job " + job.id, job.text_report_path()});
+    outputs.push_back({"the JSON report of job " + job.id, job.json_report_path()});
+  }
+  outputs.push_back({"the summary", stem + ".csv"});
+  outputs.push_back({"the summary", stem + ".json"});
+  check_outputs(inputs, outputs, false);
+}
 
 void add_options(CLI::App& app, BatchArgs& a) {
   CLI::App* s = app.add_subcommand(
@@ -44,13 +60,6 @@ void add_options(CLI::App& app, BatchArgs& a) {
   s->add_flag("--quiet", a.quiet, "No progress or per-job log lines");
 }
 
-// SIGINT/SIGTERM: remove the temporaries of the reports being written, then leave. Finished
-// reports stay, so `--resume` continues where the batch stopped.
-extern "C" void on_signal(int sig) {
-  remove_pending_temporaries();
-  _exit(128 + sig);
-}
-
 std::string default_summary_stem(const std::string& manifest, const Shard& shard) {
   const std::filesystem::path p(manifest);
   std::string stem = (p.parent_path() / p.stem()).string() + "-summary";
@@ -69,9 +78,28 @@ int run(const BatchArgs& a) {
       throw UsageError(std::string("--shard: ") + e.what());
     }
   }
-  const Manifest manifest = read_manifest(a.manifest);  // a manifest error: exit 1, no job run
   const std::string stem = a.summary.empty() ? default_summary_stem(a.manifest, shard) : a.summary;
+  if (a.summary == "-") throw UsageError("--summary: names two files (.csv, .json), not '-'");
+  check_outputs({{"the manifest", a.manifest}},
+                {{"the summary", stem + ".csv"}, {"the summary", stem + ".json"}}, false);
+  const Manifest manifest = read_manifest(a.manifest);  // a manifest error: exit 1, no job run
+  check_batch_outputs(a.manifest, manifest, shard, stem);
+  // Held to the end of the run: a second run writing the same reports is refused (exit 2).
+  std::unique_ptr<BatchOutputLock> lock;
+  try {
+    lock = lock_batch_outputs(manifest, shard, {stem + ".csv", stem + ".json"});
+  } catch (const BatchLockedError& e) {
+    throw UsageError(e.what());
+  }
+  if (a.resume) remove_stale_temporaries(std::filesystem::path(stem).parent_path().string());
 
+  // A closed pipe (`batch ... 2>&1 | head`) must not end the batch before its summaries: SIGPIPE
+  // is ignored, and a failed progress write (EPIPE) only stops the progress lines.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGPIPE, &ignore, nullptr);
+  bool progress_broken = false;
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto start = std::chrono::steady_clock::now();
   auto last_draw = start - std::chrono::seconds(1);
@@ -84,6 +112,11 @@ int run(const BatchArgs& a) {
     // Called under the library's mutex: no locking here.
     options.progress = [&](const JobResult& r, std::size_t done, std::size_t total) {
       if (r.state != JobState::kSolved) ++failed;
+      if (progress_broken) return;
+      if (std::ferror(stderr)) {
+        progress_broken = true;  // the reader went away: stop printing, keep working
+        return;
+      }
       const auto now = std::chrono::steady_clock::now();
       if (tty) {
         // One redrawn line, at most ten times a second (and at the end), plus failures.
@@ -108,14 +141,11 @@ int run(const BatchArgs& a) {
       }
     };
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  // Signals: georient.cpp's handlers remove the temporaries of the reports being written; the
+  // finished reports stay, so `--resume` continues where the batch stopped.
   const BatchResult result = run_batch(manifest, options);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-
-  write_file_atomically(stem + ".csv", format_summary_csv(result));
-  write_file_atomically(stem + ".json", format_summary_json(result));
+  write_files_atomically(
+      {{stem + ".csv", format_summary_csv(result)}, {stem + ".json", format_summary_json(result)}});
   const std::size_t errors = result.count(JobState::kError);
   const std::size_t undetermined = result.count(JobState::kUndetermined);
   const double seconds =

@@ -39,4 +39,19 @@ Frame frame_option(const std::string& spec, const char* option);
 /// Ids from repeated and comma-separated arguments, empty ones dropped.
 std::vector<std::string> split_ids(const std::vector<std::string>& args);
 
+/// A file named on the command line: what it is for the messages ("--json", "the control
+/// input") and its path ("" = not given, skipped; "-" = standard output for an output).
+struct NamedPath {
+  std::string what;
+  std::string path;
+};
+
+/// Refuses (UsageError, exit 2), before anything is read or written, an output that is the same
+/// file as an input or as another output: compared by device and inode (through symbolic and
+/// hard links, "-" is standard output), or, for an output that does not exist yet, by its
+/// resolved directory and name. Character devices (/dev/null, a terminal) are exempt except
+/// "-" given twice. `stdout_ok` false refuses "-" (a subcommand that cannot write it).
+void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs,
+                   bool stdout_ok = true);
+
 }  // namespace georient::cli

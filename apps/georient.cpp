@@ -2,7 +2,9 @@
 // the arguments and maps failures to the documented exit codes:
 //   0 ok, 1 bad input (a file that cannot be read or is malformed), 2 usage,
 //   3 data that cannot determine the transform.
-#include <csignal>
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): POSIX sigaction, pthread_sigmask
+#include <unistd.h>
+
 #include <iostream>
 #include <map>
 
@@ -13,20 +15,49 @@
 
 namespace {
 
-// SIGINT/SIGTERM: remove the temporaries of unfinished outputs (the previous files stay intact),
-// then die of the same signal. remove_pending_temporaries() is async-signal-safe.
+// A signal that ends the process: remove the temporaries of unfinished outputs (the previous
+// files stay intact; a set being renamed is finished first, atomic_file.hpp), then die of the
+// same signal, so the parent sees it. Everything here is async-signal-safe.
 extern "C" void on_termination_signal(int sig) {
   georient::remove_pending_temporaries();
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigaction(sig, &dfl, nullptr);
+  sigset_t only;
+  sigemptyset(&only);
+  sigaddset(&only, sig);
+  pthread_sigmask(SIG_UNBLOCK, &only, nullptr);
+  raise(sig);
+  _exit(128 + sig);  // only if the default action did not end the process
+}
+
+// Every signal whose default action ends the process and that another process or the terminal
+// may send. A signal ignored at start (nohup's SIGHUP, SIGINT of a background job) stays ignored.
+// SIGXFSZ (file size limit) is ignored instead: the write then fails with EFBIG, which is
+// reported like a full disk, naming the file (exit 1), and removes the temporaries the same way.
+void install_signal_handlers() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM,
+                  SIGPROF, SIGXCPU}) {
+    struct sigaction old {};
+    if (sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    struct sigaction act {};
+    act.sa_handler = on_termination_signal;
+    sigfillset(&act.sa_mask);  // no second signal runs a second cleanup meanwhile
+    act.sa_flags = SA_RESTART;
+    sigaction(sig, &act, nullptr);
+  }
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGXFSZ, &ignore, nullptr);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace georient::cli;
-  std::signal(SIGINT, on_termination_signal);
-  std::signal(SIGTERM, on_termination_signal);
+  install_signal_handlers();
   CLI::App app{"georient: photogrammetric absolute orientation (target = s * R * source + t)",
                "georient"};
   app.require_subcommand(1);

@@ -38,6 +38,8 @@ void add_options(CLI::App& app, IcpArgs& a) {
 }
 
 int run(const IcpArgs& a) {
+  check_outputs({{"the source cloud", a.source}, {"the target cloud", a.target}},
+                {{"--transform-out", a.transform_out}}, false);
   IcpOptions options;
   const auto method = method_from_name(a.method);
   if (!method)

@@ -46,7 +46,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
                 "Check point ids (comma separated): left out of the fit, "
                 "reported separately")
       ->delimiter(',');
-  s->add_option("--json", a.json_out, "Write the JSON report to this file (docs/JSON_REPORT.md)");
+  s->add_option("--json", a.json_out,
+                "Write the JSON report to this file (docs/JSON_REPORT.md); for every output "
+                "option '-' is standard output (then no text report is printed)");
   s->add_option("--transform-out", a.transform_out, "Write the transform file that `apply` reads");
   s->add_option("--report", a.html_out,
                 "Write a self-contained HTML QA report (residual map, charts, table)");
@@ -70,6 +72,12 @@ void add_options(CLI::App& app, SolveArgs& a) {
 }
 
 int run(const SolveArgs& a) {
+  check_outputs({{"the model input", a.model}, {"the control input", a.control}},
+                {{"--report", a.html_out},
+                 {"--plot", a.svg_out},
+                 {"--geojson", a.geojson_out},
+                 {"--json", a.json_out},
+                 {"--transform-out", a.transform_out}});
   SolveRequest q;
   q.model_path = a.model;
   q.control_path = a.control;
@@ -167,7 +175,10 @@ int run(const SolveArgs& a) {
   if (!a.json_out.empty()) outputs.emplace_back(a.json_out, json);
   if (!transform_json.empty()) outputs.emplace_back(a.transform_out, transform_json);
   write_files_atomically(outputs);  // all or none
-  if (!a.quiet) std::cout << text;
+  // An output on standard output ('-') is alone there: no text report mixed into it.
+  const bool stdout_taken = a.html_out == "-" || a.svg_out == "-" || a.geojson_out == "-" ||
+                            a.json_out == "-" || a.transform_out == "-";
+  if (!a.quiet && !stdout_taken) std::cout << text;
   if (!report.ok()) {
     std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
               << (report.estimate.ok() ? report.adjustment_error

@@ -233,5 +233,41 @@ TEST_F(TransformFileTest, ReadMissingFileNamesPath) {
   }
 }
 
+// A key given twice: nlohmann would keep the last silently; refused, naming key and both lines.
+TEST_F(TransformFileTest, DuplicateKeyIsRefused) {
+  // similarity_json puts an added key last, on line 10; "scale" is first on line 5.
+  std::string twice = similarity_json();
+  twice.insert(twice.rfind("\n}"), ",\n  \"scale\": 20");
+  EXPECT_THAT(error_of(twice), HasSubstr("t.json:10:3: duplicate key \"scale\" (first on line 5)"));
+  // The same key spelled with an escape is the same key.
+  std::string escaped = similarity_json();
+  escaped.insert(escaped.rfind("\n}"), ",\n  \"sc\\u0061le\": 20");
+  EXPECT_THAT(error_of(escaped), HasSubstr("duplicate key \"scale\""));
+  // Inside a nested object (unknown keys may hold any JSON), and not across objects.
+  std::string nested = similarity_json();
+  nested.insert(nested.rfind("\n}"), ",\n  \"extra\": {\"a\": 1, \"a\": 2}");
+  EXPECT_THAT(error_of(nested), HasSubstr("duplicate key \"a\""));
+  std::string separate = similarity_json();
+  separate.insert(separate.rfind("\n}"), ",\n  \"x\": [{\"scale\": 1}, {\"scale\": 2}]");
+  EXPECT_EQ(error_of(separate), "(no error)");
+  // A key-like string value is not a key.
+  std::string value = similarity_json("method", "\"scale\"");
+  EXPECT_EQ(error_of(value), "(no error)");
+}
+
+TEST_F(TransformFileTest, ReadRefusesFilesOverOneMebibyte) {
+  const std::string ok = path("padded_ok.json"), big = path("padded_big.json");
+  const std::string text = similarity_json();
+  put(ok, std::string(kMaxTransformFileBytes - text.size(), ' ') + text);  // exactly the limit
+  EXPECT_NO_THROW(read_transform_file(ok));
+  put(big, std::string(kMaxTransformFileBytes - text.size() + 1, ' ') + text);
+  try {
+    read_transform_file(big);
+    FAIL() << "expected georient::Error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(big + ": larger than 1048576 bytes (1 MiB)"));
+  }
+}
+
 }  // namespace
 }  // namespace georient

@@ -1,12 +1,18 @@
 // Batch processing: manifest parsing, the thread pool and the summaries (batch.hpp).
 #include "georient/batch.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
+#include <cstdint>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +20,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -481,8 +488,8 @@ JobResult run_batch_job(const BatchJob& job, bool resume) {
     if (!fs::is_directory(job.output_dir)) {
       throw Error(job.output_dir + ": cannot create the output folder: " + ec.message());
     }
-    write_file_atomically(text_path, text);
-    write_file_atomically(json_path, json);  // last: its presence marks the job finished
+    // One all-or-none step; the JSON report is renamed last: its presence marks the job finished.
+    write_files_atomically({{text_path, text}, {json_path, json}});
     r = result_from_report(report);
   } catch (const std::exception& e) {
     r = JobResult();
@@ -511,6 +518,12 @@ BatchResult run_batch(const Manifest& manifest, const BatchOptions& options) {
   std::vector<const BatchJob*> todo;
   for (const BatchJob& job : manifest.jobs) {
     if (in_shard(job.index, options.shard)) todo.push_back(&job);
+  }
+  if (options.resume) {
+    // A killed run's temporaries: their writer is gone, nobody will ever rename them.
+    std::set<std::string> dirs;
+    for (const BatchJob* job : todo) dirs.insert(job->output_dir);
+    for (const std::string& dir : dirs) remove_stale_temporaries(dir);
   }
   out.results.resize(todo.size());
   if (todo.empty()) return out;
@@ -551,6 +564,72 @@ BatchResult run_batch(const Manifest& manifest, const BatchOptions& options) {
   }
   if (callback_error) std::rethrow_exception(callback_error);
   return out;
+}
+
+BatchOutputLock::~BatchOutputLock() {
+  for (int fd : fds_) ::close(fd);
+}
+
+std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, const Shard& shard,
+                                                    const std::vector<std::string>& other_outputs) {
+  // (folder, name, what): one lock byte per report set or summary.
+  struct Key {
+    std::string dir, name, what;
+  };
+  std::vector<Key> keys;
+  for (const BatchJob& job : manifest.jobs) {
+    if (!in_shard(job.index, shard)) continue;
+    std::error_code ec;
+    fs::create_directories(job.output_dir, ec);
+    if (!fs::is_directory(job.output_dir)) {
+      throw Error(job.output_dir + ": cannot create the output folder of job \"" + job.id +
+                  "\": " + ec.message());
+    }
+    keys.push_back({job.output_dir, job.id + ".report", "job \"" + job.id + "\""});
+  }
+  for (const std::string& out : other_outputs) {
+    const fs::path p(out);
+    const std::string dir = p.has_parent_path() ? p.parent_path().string() : ".";
+    keys.push_back({dir, p.filename().string(), "\"" + out + "\""});
+  }
+  auto lock = std::make_unique<BatchOutputLock>();
+  std::map<std::pair<dev_t, ino_t>, int> lock_files;  // one descriptor per lock file
+  for (const Key& key : keys) {
+    const std::string lock_path = (fs::path(key.dir) / ".georient-batch.lock").string();
+    const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      const int err = errno;
+      throw Error(lock_path + ": cannot create the lock file for " + key.what + ": " +
+                  std::strerror(err));
+    }
+    struct stat st {};
+    ::fstat(fd, &st);
+    const auto it = lock_files.emplace(std::make_pair(st.st_dev, st.st_ino), fd).first;
+    // Kept open even when it is a second descriptor of the same file (a folder spelled twice):
+    // closing any descriptor of a file drops all of the process's fcntl locks on it.
+    lock->fds_.push_back(fd);
+    // FNV-1a 64 of the name, 62 bits: a byte offset off_t can hold.
+    std::uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : key.name) h = (h ^ c) * 1099511628211ull;
+    struct flock fl {};
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    fl.l_start = static_cast<off_t>(h & ((std::uint64_t{1} << 62) - 1));
+    fl.l_len = 1;
+    if (::fcntl(it->second, F_SETLK, &fl) != 0) {
+      const int err = errno;
+      if (err != EAGAIN && err != EACCES) {
+        throw Error(lock_path + ": cannot lock for " + key.what + ": " + std::strerror(err));
+      }
+      struct flock holder = fl;
+      const bool known = ::fcntl(it->second, F_GETLK, &holder) == 0 && holder.l_type != F_UNLCK;
+      throw BatchLockedError(
+          key.what + ": its outputs in " + key.dir + " are being written by another georient " +
+          "batch run" + (known ? " (PID " + std::to_string(holder.l_pid) + ")" : std::string()) +
+          " (lock file " + lock_path + "); wait for it to finish, or use another output folder");
+    }
+  }
+  return lock;
 }
 
 std::string format_summary_csv(const BatchResult& result) {

@@ -1,12 +1,17 @@
 #include "georient/transform_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
@@ -186,6 +191,52 @@ std::string line_column(std::string_view text, std::size_t byte) {
   return std::to_string(line) + ":" + std::to_string(column);
 }
 
+// The first key that repeats in one object of valid JSON `text`, with the byte offsets of both
+// occurrences. nlohmann keeps the last value silently; a transform file that says "scale" twice
+// is ambiguous, so it is refused. Keys compare after unescaping ("a" == "\u0061").
+struct DuplicateKey {
+  std::string key;
+  std::size_t at = 0, first = 0;
+};
+std::optional<DuplicateKey> find_duplicate_key(std::string_view text) {
+  struct Container {
+    bool object;
+    bool expect_key;
+    std::map<std::string, std::size_t> keys;
+  };
+  std::vector<Container> stack;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      std::size_t j = i + 1;
+      bool escaped = false;
+      while (j < text.size() && text[j] != '"') {
+        if (text[j] == '\\') {
+          escaped = true;
+          ++j;
+        }
+        ++j;
+      }
+      if (!stack.empty() && stack.back().object && stack.back().expect_key) {
+        const std::string_view raw = text.substr(i, j - i + 1);
+        const std::string key = escaped ? json::parse(raw).get<std::string>()
+                                        : std::string(raw.substr(1, raw.size() - 2));
+        const auto [it, inserted] = stack.back().keys.emplace(key, i);
+        if (!inserted) return DuplicateKey{key, i, it->second};
+        stack.back().expect_key = false;
+      }
+      i = j;
+    } else if (c == '{' || c == '[') {
+      stack.push_back({c == '{', c == '{', {}});
+    } else if (c == '}' || c == ']') {
+      if (!stack.empty()) stack.pop_back();
+    } else if (c == ',' && !stack.empty() && stack.back().object) {
+      stack.back().expect_key = true;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 const char* transform_kind_name(TransformKind kind) {
@@ -255,6 +306,12 @@ TransformFile parse_transform_file(std::string_view text, const std::string& nam
     throw Error(name + ": JSON error: " + e.what());
   }
   if (!root.is_object()) throw Error(name + ": expected a JSON object, got " + type_name(root));
+  if (const auto dup = find_duplicate_key(text)) {
+    const std::string first = line_column(text, dup->first);
+    throw Error(name + ":" + line_column(text, dup->at) + ": duplicate key " + quoted(dup->key) +
+                " (first on line " + first.substr(0, first.find(':')) +
+                "); each key may appear only once");
+  }
 
   const json& version = require(root, name, "georient_transform");
   if (!version.is_number_integer()) {
@@ -327,12 +384,36 @@ void write_transform_file(const std::string& path, const TransformFile& file) {
 }
 
 TransformFile read_transform_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw Error(path + ": read error");
-  return parse_transform_file(buffer.str(), path);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  const std::string too_big = path + ": larger than " + std::to_string(kMaxTransformFileBytes) +
+                              " bytes (1 MiB), the limit for a transform file";
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+      st.st_size > static_cast<off_t>(kMaxTransformFileBytes)) {
+    ::close(fd);
+    throw Error(too_big);
+  }
+  // Read at most one byte more than the limit: a device or FIFO (/dev/zero) may never end.
+  std::string text;
+  char block[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, block, sizeof block);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw Error(path + ": read error: " + std::strerror(err));
+    }
+    if (n == 0) break;
+    text.append(block, static_cast<std::size_t>(n));
+    if (text.size() > kMaxTransformFileBytes) {
+      ::close(fd);
+      throw Error(too_big);
+    }
+  }
+  ::close(fd);
+  return parse_transform_file(text, path);
 }
 
 }  // namespace georient

@@ -201,8 +201,7 @@ cli_case(bad.json_dir_missing ARGS --exit 1 --no-temp ${_work}
 cli_case(bad.transform_dir_missing ARGS --exit 1
   --stderr [=[for ".*/no_such_dir/t\.json": No such file or directory]=]
   -- ${_bin} solve ${_m} ${_c} --transform-out ${_work}/no_such_dir/t.json)
-# A failed --transform-out must not leave the --json report of the same run behind (the code says
-# "a failure leaves no partial set of outputs", but writes the report first): BUG (reported).
+# A failed --transform-out must not leave the --json report of the same run behind (all or none).
 cli_case(bad.partial_outputs ARGS --exit 1 --no-file ${_work}/partial.report.json
   -- ${_bin} solve ${_m} ${_c} --json ${_work}/partial.report.json
   --transform-out ${_work}/no_such_dir/t.json)
@@ -283,13 +282,12 @@ cli_case(bad.apply_output_dir_missing ARGS --exit 1
   --stderr [=[for ".*/no_such_dir/out\.ply": No such file or directory]=]
   -- ${_bin} apply ${_tl} ${_sample}/model_cloud.ply ${_work}/no_such_dir/out.ply)
 # The same file under two spellings (a copy in the work directory, never sample_data): the input
-# must not be overwritten. It is: the check compares path strings only, so apply reads and
-# replaces its own input -- data loss. BUG (reported; point_cloud.cpp).
-cli_case(bad.apply_same_file ARGS --exit 1 --keep ${_work}/same_file/in.ply
-  --stderr [=[input and output are the same file: .*in\.ply]=]
+# must not be overwritten: a usage error (exit 2) before anything is read (outputs.cmake has more).
+cli_case(bad.apply_same_file ARGS --exit 2 --keep ${_work}/same_file/in.ply
+  --stderr [=[the output '.*in\.ply' is the same file as the input]=]
   -- ${_bin} apply ${_tl} ${_work}/same_file/in.ply ${_work}/same_file/./in.ply)
-cli_case(bad.apply_same_path ARGS --exit 1 --keep ${_work}/same_file/in.ply
-  --stderr [=[input and output are the same file: .*same_file/in\.ply]=]
+cli_case(bad.apply_same_path ARGS --exit 2 --keep ${_work}/same_file/in.ply
+  --stderr [=[the output '.*same_file/in\.ply' is the same file as the input]=]
   -- ${_bin} apply ${_tl} ${_work}/same_file/in.ply ${_work}/same_file/in.ply)
 
 # ---------------------------------------------------------------------------------------------
@@ -300,8 +298,8 @@ foreach(sig KILL TERM INT)
   set_tests_properties(cli.interrupt.${sig} PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
-# SIGTERM / SIGINT should also remove the temporary (atomic_file.hpp's remove_pending_temporaries
-# is async-signal-safe for this), but georient installs no signal handler: BUG (reported).
+# SIGTERM / SIGINT also remove the temporary (atomic_file.hpp's remove_pending_temporaries);
+# the other signals are in outputs.cmake.
 foreach(sig TERM INT)
   add_test(NAME cli.interrupt.${sig}.cleanup
     COMMAND ${GEORIENT_BASH} ${_src}/interrupt.sh ${_bin} ${_tl} ${_gen}/big_2m.ply
@@ -309,3 +307,4 @@ foreach(sig TERM INT)
   set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
+include(outputs.cmake)

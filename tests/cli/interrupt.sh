@@ -7,6 +7,7 @@
 # output's name. A stray temporary is allowed after SIGKILL (no process can clean up after it);
 # with --require-cleanup (TERM, INT) none may remain.
 set -u
+ulimit -c 0  # SIGQUIT dumps core by default: no core file in the test directory
 georient=$1 transform=$2 cloud=$3 work=$4 sig=$5 require_cleanup=${6:-}
 set -m  # background jobs in their own process group, SIGINT not ignored (bash ignores it otherwise)
 dir="$work/interrupt_$sig"

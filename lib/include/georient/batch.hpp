@@ -27,7 +27,9 @@
 // transform gets JobState::kUndetermined with the estimate's status name and reason (its reports
 // are written, as `georient solve` prints them). Solved jobs are JobState::kSolved.
 //
-// Outputs: each job writes its text report, then its JSON report, atomically (atomic_file.hpp);
+// Outputs: each job writes its text report and its JSON report as one all-or-none step
+// (write_files_atomically, atomic_file.hpp: both temporaries complete, then the renames, text
+// first, with signals blocked between them);
 // a job that fails with an error removes stale reports of an earlier run, so no report is ever
 // older than the last attempt. The JSON report is written last, so its presence means the job is
 // finished: with BatchOptions::resume a job whose JSON and text reports exist is not run again;
@@ -45,9 +47,11 @@
 #include <cstddef>
 #include <functional>
 #include <istream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "georient/error.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient {
@@ -125,7 +129,8 @@ struct JobResult {
 struct BatchOptions {
   /// Worker threads; 0 means std::thread::hardware_concurrency(). Never more than the jobs.
   int threads = 0;
-  /// Skip jobs whose reports exist (see the file comment).
+  /// Skip jobs whose reports exist (see the file comment); first remove, in the jobs' output
+  /// folders, the temporaries left by killed runs (remove_stale_temporaries, atomic_file.hpp).
   bool resume = false;
   /// The part of the manifest to run (default 1/1: all of it).
   Shard shard;
@@ -154,6 +159,38 @@ JobResult run_batch_job(const BatchJob& job, bool resume);
 /// Runs the jobs of `options.shard` in parallel. Throws georient::Error only for a caller error
 /// (a shard with index outside [1, count], negative threads).
 BatchResult run_batch(const Manifest& manifest, const BatchOptions& options = {});
+
+/// The output locks of one batch run (lock_batch_outputs); released when destroyed (or when the
+/// process ends, however it ends: the kernel drops the locks).
+class BatchOutputLock {
+ public:
+  BatchOutputLock() = default;
+  ~BatchOutputLock();
+  BatchOutputLock(const BatchOutputLock&) = delete;
+  BatchOutputLock& operator=(const BatchOutputLock&) = delete;
+
+ private:
+  friend std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest&, const Shard&,
+                                                             const std::vector<std::string>&);
+  std::vector<int> fds_;
+};
+
+/// Thrown by lock_batch_outputs() when another process holds a lock: its message names the job
+/// (or output), the folder, the lock file and the holder's PID.
+struct BatchLockedError : Error {
+  using Error::Error;
+};
+
+/// Locks, for the run of `shard`, the report files of its jobs and the `other_outputs` (the
+/// summary files): creates each job's output folder, and in it (and in the folder of each other
+/// output) takes an exclusive fcntl(2) record lock on the file `.georient-batch.lock`, one byte
+/// at an offset given by a 62-bit hash of the job id (or of the output's file name). So two runs
+/// conflict exactly when they would write the same report or summary — two shards of one
+/// manifest sharing an output folder do not, two runs of the same jobs do. Never waits: throws
+/// BatchLockedError at the first conflict, georient::Error when a folder cannot be created.
+/// The lock is advisory (only georient batch runs take it) and process-wide.
+std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, const Shard& shard,
+                                                    const std::vector<std::string>& other_outputs);
 
 /// The summary row of a finished job from its JSON report (docs/JSON_REPORT.md). Throws
 /// georient::Error naming `display_name` when the text is not a georient JSON report.

@@ -46,9 +46,15 @@
 // `t.json:3:17: JSON syntax error: ...`, the position where the parser stopped): missing key, wrong
 // type, non-finite number (JSON has no NaN; overflowing literals such as 1e999 are caught),
 // unsupported version, unknown kind or convention, scale <= 0, rotation not orthonormal (max |R^T R
-// - I| > 1e-9, the amount is reported), det R = -1 without "reflection": true.
+// - I| > 1e-9, the amount is reported), det R = -1 without "reflection": true, a key that
+// appears twice in one object (`t.json:7:3: duplicate key "scale" (first on line 4)`; JSON
+// parsers disagree on which value wins, so neither is taken). read_transform_file() reads at
+// most kMaxTransformFileBytes (1 MiB; a real file is under 1 KiB): a larger file, or a device or
+// FIFO that delivers more (/dev/zero), is refused with `t.json: larger than 1048576 bytes (1 MiB),
+// the limit for a transform file` after reading at most that much.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -56,6 +62,9 @@
 #include "georient/transform.hpp"
 
 namespace georient {
+
+/// The largest transform file read_transform_file() accepts, in bytes (1 MiB).
+constexpr std::size_t kMaxTransformFileBytes = std::size_t{1} << 20;
 
 /// The version this library writes and the only one it reads.
 constexpr int kTransformFileVersion = 1;
