@@ -88,6 +88,10 @@ if(TARGET georient_cli)
     COMMAND georient_cli batch ${_batch_dir}/missing.csv --summary ${_batch_dir}/missing-reported)
   set_tests_properties(batch_cli_missing_file_reported PROPERTIES LABELS app
     PASS_REGULAR_EXPRESSION "gone error: .*no_such_control.csv")
+  # These three write the same reports (out/fine): a batch run locks them, so a concurrent second
+  # run would be refused (exit 2, docs/BATCH.md); ctest -j must not run them at the same time.
+  set_tests_properties(batch_cli_missing_file_exit_1 batch_cli_undetermined_exit_3
+    batch_cli_missing_file_reported PROPERTIES RESOURCE_LOCK batch_cli_out)
   add_test(NAME batch_cli_bad_manifest COMMAND georient_cli batch ${_batch_dir}/bad_manifest.csv)
   set_tests_properties(batch_cli_bad_manifest PROPERTIES LABELS app
     PASS_REGULAR_EXPRESSION "bad_manifest.csv:2: 2 fields, but the header on line 1 has 3")
