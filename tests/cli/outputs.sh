@@ -47,6 +47,14 @@ dash)  # item 9: '-' is standard output, and then no text report is mixed into i
     complain "--transform-out /dev/stdout failed"
   head -n 1 dev.txt | grep -qx before || complain "/dev/stdout truncated the redirected file"
   grep -q '"georient_transform": 1' dev.txt || complain "no transform on /dev/stdout"
+  # A reader already gone: the write to '-' fails (SIGPIPE) before any rename, so the file
+  # output of the same run is not replaced either, and no temporary remains.
+  printf 'old\n' >t2.json
+  (sleep 0.3; exec "$georient" solve model.csv control.csv --json - --transform-out t2.json) | true
+  rc=${PIPESTATUS[0]}
+  [ "$rc" -eq 141 ] || complain "closed pipe: exit $rc, expected 141 (SIGPIPE)"
+  grep -qx old t2.json || complain "t2.json was replaced although the '-' output failed"
+  no_temporaries .
   ;;
 mode)  # item 14: a 0600 report stays 0600 (and keeps its owner when root replaces it)
   printf 'old\n' >secret.json
