@@ -78,11 +78,12 @@ cli_case(outputs.file_size_limit ARGS --exit 1 --unchanged ${_work}/outputs_xfsz
 # Items 11-15 that need several commands (outputs.sh): SIGTERM on a set of four outputs, the
 # batch's SIGPIPE, lock and --resume; mode, owner, symbolic links, long names; an endless
 # transform FIFO.
-foreach(c interrupt_set batch_sigpipe batch_lock resume_stale mode symlink long_name transform_fifo)
+foreach(c interrupt_set batch_interrupt_pairs batch_sigpipe batch_lock resume_stale mode symlink long_name
+    transform_fifo)
   add_test(NAME cli.outputs.${c} COMMAND ${_outputs_sh} ${c} ${_bin} ${_work} ${_good})
   set_tests_properties(cli.outputs.${c} PROPERTIES LABELS cli TIMEOUT 60 FIXTURES_REQUIRED cli_inputs)
 endforeach()
-set_tests_properties(cli.outputs.interrupt_set PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(cli.outputs.interrupt_set cli.outputs.batch_interrupt_pairs PROPERTIES RUN_SERIAL TRUE)
 
 # Item 15: the transform file's size limit and duplicate keys.
 cli_outputs_case(transform_too_large ARGS --exit 1 --no-file ${_o}/out_1mib.csv

@@ -178,6 +178,36 @@ interrupt_set)  # item 11: SIGTERM at any time leaves the four outputs all old o
   done
   echo "10 interrupted runs: $old all old, $new all new, $mixed mixed"
   ;;
+batch_interrupt_pairs)  # item 11 in batch: SIGTERM mid-batch leaves each report pair of one run
+  manifest 60 m.csv
+  start=$(date +%s%N)
+  "$georient" batch m.csv -j 2 --quiet >/dev/null 2>&1 || complain "calibration run failed"
+  ms=$((($(date +%s%N) - start) / 1000000))
+  echo "one run: $ms ms"
+  mixed=0 old=0 new=0
+  for k in 1 2 3; do
+    for i in $(seq 1 60); do
+      printf 'old\n' >out/j$i/j$i.report.txt
+      printf 'old\n' >out/j$i/j$i.report.json
+    done
+    "$georient" batch m.csv -j 2 --quiet >/dev/null 2>&1 &
+    pid=$!
+    sleep "$(awk -v ms=$ms -v k=$k 'BEGIN { printf "%.3f", ms * (0.1 + 0.2 * k) / 1000 }')"
+    kill -TERM "$pid" 2>/dev/null
+    wait "$pid"
+    for i in $(seq 1 60); do
+      t=new j=new
+      grep -qx old out/j$i/j$i.report.txt && t=old
+      grep -qx old out/j$i/j$i.report.json && j=old
+      if [ $t != $j ]; then
+        mixed=$((mixed + 1))
+        complain "run $k: job j$i has the $t text report and the $j JSON report"
+      elif [ $t = old ]; then old=$((old + 1)); else new=$((new + 1)); fi
+    done
+    no_temporaries .
+  done
+  echo "3 interrupted batches of 60 jobs: $old pairs old, $new pairs new, $mixed mixed"
+  ;;
 *)
   echo "outputs.sh: unknown case '$case_name'" >&2
   exit 2
