@@ -4,6 +4,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -346,6 +347,41 @@ TEST_F(BatchTest, ShardsPartitionTheManifestAndMergeToTheFullRun) {
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(times[i], 1) << "job " << i << ", " << count;
     EXPECT_EQ(rows, full_rows) << count << " shards";  // merged by index = the full summary
   }
+}
+
+// fcntl locks belong to a process: the first run is a child that holds its lock until told.
+TEST_F(BatchTest, LockRefusesASecondRunOfTheSameJobsButNotAnotherShard) {
+  const Manifest m = read_manifest(mixed_manifest(6).string());  // jobs share out/odd, out/even
+  const Shard first{1, 2}, second{2, 2};
+  int ready[2], release[2];
+  ASSERT_EQ(pipe(ready), 0);
+  ASSERT_EQ(pipe(release), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto lock = lock_batch_outputs(m, first, {(dir_ / "summary.csv").string()});
+    char c = 1;
+    (void)!write(ready[1], &c, 1);
+    (void)!read(release[0], &c, 1);
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  std::string message;
+  try {
+    lock_batch_outputs(m, first, {});
+  } catch (const BatchLockedError& e) {
+    message = e.what();
+  }
+  EXPECT_THAT(message, ::testing::HasSubstr("job \"block0\": its outputs in "));
+  EXPECT_THAT(message, ::testing::HasSubstr("(PID " + std::to_string(child) + ")"));
+  EXPECT_THAT(message, ::testing::HasSubstr(".georient-batch.lock"));
+  EXPECT_THROW(lock_batch_outputs(m, second, {(dir_ / "summary.csv").string()}), BatchLockedError);
+  EXPECT_NO_THROW(lock_batch_outputs(m, second, {(dir_ / "summary-2.csv").string()}));
+  (void)!write(release[1], &c, 1);
+  waitpid(child, nullptr, 0);
+  EXPECT_NO_THROW(lock_batch_outputs(m, first, {}));  // released with the process
+  for (int fd : {ready[0], ready[1], release[0], release[1]}) close(fd);
 }
 
 TEST(BatchJsonReport, NotAReportIsAnErrorNamingTheFile) {

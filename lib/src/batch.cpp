@@ -581,10 +581,8 @@ std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, co
     if (!in_shard(job.index, shard)) continue;
     std::error_code ec;
     fs::create_directories(job.output_dir, ec);
-    if (!fs::is_directory(job.output_dir)) {
-      throw Error(job.output_dir + ": cannot create the output folder of job \"" + job.id +
-                  "\": " + ec.message());
-    }
+    // A folder that cannot be made is not locked: its job fails on its own (kError), as before.
+    if (!fs::is_directory(job.output_dir, ec)) continue;
     keys.push_back({job.output_dir, job.id + ".report", "job \"" + job.id + "\""});
   }
   for (const std::string& out : other_outputs) {
@@ -597,11 +595,7 @@ std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, co
   for (const Key& key : keys) {
     const std::string lock_path = (fs::path(key.dir) / ".georient-batch.lock").string();
     const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) {
-      const int err = errno;
-      throw Error(lock_path + ": cannot create the lock file for " + key.what + ": " +
-                  std::strerror(err));
-    }
+    if (fd < 0) continue;  // a folder we cannot write: its outputs will fail and say why
     struct stat st {};
     ::fstat(fd, &st);
     const auto it = lock_files.emplace(std::make_pair(st.st_dev, st.st_ino), fd).first;
@@ -619,6 +613,7 @@ std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, co
     if (::fcntl(it->second, F_SETLK, &fl) != 0) {
       const int err = errno;
       if (err != EAGAIN && err != EACCES) {
+        // No record locks here (some network file systems): refuse rather than run unprotected.
         throw Error(lock_path + ": cannot lock for " + key.what + ": " + std::strerror(err));
       }
       struct flock holder = fl;

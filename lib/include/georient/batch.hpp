@@ -187,8 +187,10 @@ struct BatchLockedError : Error {
 /// at an offset given by a 62-bit hash of the job id (or of the output's file name). So two runs
 /// conflict exactly when they would write the same report or summary — two shards of one
 /// manifest sharing an output folder do not, two runs of the same jobs do. Never waits: throws
-/// BatchLockedError at the first conflict, georient::Error when a folder cannot be created.
-/// The lock is advisory (only georient batch runs take it) and process-wide.
+/// BatchLockedError at the first conflict, georient::Error when the file system refuses record
+/// locks. A folder that cannot be created or written is not locked (its jobs fail with their own
+/// error, kError, as without the lock). The lock is advisory (only georient batch runs take it)
+/// and process-wide.
 std::unique_ptr<BatchOutputLock> lock_batch_outputs(const Manifest& manifest, const Shard& shard,
                                                     const std::vector<std::string>& other_outputs);
 
