@@ -150,8 +150,10 @@ TEST_F(AtomicFileTest, RemovePendingTemporariesUnlinksLiveTemporaries) {
         out.stream() << "data";
         const std::string tmp = out.temporary_path();
         if (!fs::exists(tmp)) _exit(10);
+        if (process_ending()) _exit(15);
         remove_pending_temporaries();
         if (fs::exists(tmp)) _exit(11);
+        if (!process_ending()) _exit(16);
         bool commit_threw = false;
         try {
           out.commit();

@@ -487,6 +487,8 @@ void remove_pending_temporaries() noexcept {
   }
 }
 
+bool process_ending() noexcept { return g_dying.load(); }
+
 bool is_temporary_name(std::string_view name) { return temporary_pid(name) > 0; }
 
 int remove_stale_temporaries(const std::string& directory) noexcept {

@@ -494,10 +494,14 @@ JobResult run_batch_job(const BatchJob& job, bool resume) {
   } catch (const std::exception& e) {
     r = JobResult();
     r.message = one_line(e.what());
-    // Stale reports of an earlier run would make --resume skip a job that now fails.
-    std::error_code ec;
-    fs::remove(json_path, ec);
-    fs::remove(text_path, ec);
+    // Stale reports of an earlier run would make --resume skip a job that now fails. Not when
+    // the failure is the process being killed: the old pair is then still a valid result. JSON
+    // first: without it the job counts as unfinished.
+    if (!process_ending()) {
+      std::error_code ec;
+      fs::remove(json_path, ec);
+      fs::remove(text_path, ec);
+    }
   }
   r.index = job.index;
   r.id = job.id;

@@ -130,6 +130,11 @@ void write_files_atomically(const std::vector<std::pair<std::string, std::string
 /// (atomics, unlink(2), clock_gettime(2) only). Tracks up to 256 live writers per process.
 void remove_pending_temporaries() noexcept;
 
+/// True once remove_pending_temporaries() was called: the process is ending (a signal), and
+/// writers throw. A caller's clean-up (e.g. removing stale outputs after a failure) should then
+/// leave the files as they are.
+bool process_ending() noexcept;
+
 /// Removes, in `directory`, the temporaries (`.NAME.tmp-PID-HEX`) left by processes that no
 /// longer exist (kill(PID, 0) fails with ESRCH); a live process's temporaries are kept. Returns
 /// the number removed. Errors reading the directory are ignored (returns 0).
