@@ -134,6 +134,8 @@ Frame file_frame(const std::string& spec, const std::string& path, const char* k
 }
 
 int run(const ApplyArgs& a) {
+  check_outputs({{"the transform", a.transform}, {"the input", a.input}},
+                {{"the output", a.output}}, false);
   // Usage errors first, before anything is read: an output type no writer exists for.
   const std::string out_extension = lower_extension(a.output);
   if (a.output_type.empty() && (out_extension == "las" || out_extension == "laz")) {

@@ -47,7 +47,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
                 "Check point ids (comma separated): left out of the fit, "
                 "reported separately")
       ->delimiter(',');
-  s->add_option("--json", a.json_out, "Write the JSON report to this file (docs/JSON_REPORT.md)");
+  s->add_option("--json", a.json_out,
+                "Write the JSON report to this file (docs/JSON_REPORT.md); for every output "
+                "option '-' is standard output (then no text report is printed)");
   s->add_option("--transform-out", a.transform_out, "Write the transform file that `apply` reads");
   s->add_option("--report", a.html_out,
                 "Write a self-contained HTML QA report (residual map, charts, table)");
@@ -74,6 +76,12 @@ void add_options(CLI::App& app, SolveArgs& a) {
 }
 
 int run(const SolveArgs& a) {
+  check_outputs({{"the model input", a.model}, {"the control input", a.control}},
+                {{"--report", a.html_out},
+                 {"--plot", a.svg_out},
+                 {"--geojson", a.geojson_out},
+                 {"--json", a.json_out},
+                 {"--transform-out", a.transform_out}});
   SolveRequest q;
   q.model_path = a.model;
   q.control_path = a.control;
@@ -172,8 +180,8 @@ int run(const SolveArgs& a) {
     transform_json = transform_file_to_json(make_transform_file(report));
   }
   // Every output goes to its temporary first (the JSON report streamed record by record: a
-  // million points need no string of it); only when all are written are they renamed, in order,
-  // as write_files_atomically does. A failure before that leaves every old file.
+  // million points need no string of it); commit_all then renames them as one step, all or none
+  // (atomic_file.hpp). A failure before that leaves every old file.
   std::vector<std::unique_ptr<AtomicOutputFile>> files;
   auto output = [&files](const std::string& path) -> std::ostream& {
     files.push_back(std::make_unique<AtomicOutputFile>(path));
@@ -184,8 +192,13 @@ int run(const SolveArgs& a) {
   if (!a.geojson_out.empty()) output(a.geojson_out) << geojson(report);
   if (!a.json_out.empty()) write_json_report(output(a.json_out), report);
   if (!transform_json.empty()) output(a.transform_out) << transform_json;
-  for (auto& f : files) f->commit();                   // all or none
-  if (!a.quiet) write_text_report(std::cout, report);  // streamed: no copy of a huge table
+  std::vector<AtomicOutputFile*> set;
+  for (auto& f : files) set.push_back(f.get());
+  commit_all(set);  // all or none
+  // An output on standard output ('-') is alone there: no text report mixed into it.
+  const bool stdout_taken = a.html_out == "-" || a.svg_out == "-" || a.geojson_out == "-" ||
+                            a.json_out == "-" || a.transform_out == "-";
+  if (!a.quiet && !stdout_taken) write_text_report(std::cout, report);  // streamed
   for (const std::string& w : report.warnings)
     std::cerr << "georient solve: WARNING: " << w << '\n';
   if (!report.ok()) {

@@ -1802,7 +1802,9 @@ PointCloudResult transform_point_cloud(const std::string& input_path,
     writer.write_chunk(chunk);
     result.points += chunk.size;
     result.no_return += chunk.no_return_count;
-    if (!out.stream()) break;  // commit() reports the cause (e.g. disk full)
+    // A failed write (disk full, file size limit) is reported now, by commit(), with its cause:
+    // reading on would only find the unread rest of the input and blame the input for it.
+    if (!out.stream()) out.commit();
   }
   reader->finish(trailing != nullptr ? &out.stream() : nullptr);
   writer.write_trailing(reader->trailing);
