@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "georient/apply_coordinates.hpp"
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
 #include "georient/point_cloud.hpp"
@@ -17,6 +18,8 @@ namespace {
 
 struct ApplyArgs {
   std::string transform, input, output, to, input_type = "auto";
+  ReadArgs read;  // coordinate files only (cli.hpp)
+  int decimals = -1;
 };
 
 void add_options(CLI::App& app, ApplyArgs& a) {
@@ -31,6 +34,11 @@ void add_options(CLI::App& app, ApplyArgs& a) {
                 "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N");
   s->add_option("--input-type", a.input_type,
                 "auto (.ply, .pcd, .xyz, .pts are clouds, else coordinates), coordinates, cloud");
+  add_read_options(*s, a.read, "--columns");
+  s->add_option("--decimals", a.decimals,
+                "Coordinate outputs: fixed decimals for lengths (lat/lon get N+5); default: the "
+                "shortest decimals that read back exactly")
+      ->check(CLI::Range(0, kMaxOutputDecimals));
 }
 
 std::string lower_extension(const std::string& path) {
@@ -39,19 +47,6 @@ std::string lower_extension(const std::string& path) {
   std::string e = path.substr(dot + 1);
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
   return e;
-}
-
-std::string column_names(const Frame& f) {
-  switch (f.kind) {
-    case FrameKind::kGeodetic:
-      return "id,lat,lon,h";
-    case FrameKind::kUtmUps:
-      return "id,e,n,h";
-    case FrameKind::kEnu:
-      return "id,e,n,u";
-    default:
-      return "id,x,y,z";
-  }
 }
 
 // A frame named inside the transform file: a bad one is bad input (exit 1), naming file and key.
@@ -86,24 +81,16 @@ int run(const ApplyArgs& a) {
     return kExitOk;
   }
   if (type != "coordinates") throw UsageError("--input-type: unknown value '" + a.input_type + "'");
-  const CoordinateFile in = read_coordinate_file(a.input, source_frame);
-  const Eigen::Matrix3Xd mapped = apply_transform(tf, out_frame, in.coordinates());
-  const bool angular = out_frame.kind == FrameKind::kGeodetic;
-  std::string text = "# georient apply " + a.transform + " -> " + to_string(out_frame) + "\n" +
-                     column_names(out_frame) + "\n";
-  char buf[160];
-  for (std::size_t i = 0; i < in.records.size(); ++i) {
-    const auto c = mapped.col(static_cast<Eigen::Index>(i));
-    // 1e-10 degree is 0.01 mm; 0.1 mm for metric coordinates.
-    if (angular) {
-      std::snprintf(buf, sizeof buf, ",%.10f,%.10f,%.4f\n", c(0), c(1), c(2));
-    } else {
-      std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f\n", c(0), c(1), c(2));
-    }
-    text += in.records[i].id + buf;
-  }
-  write_file_atomically(a.output, text);
-  std::cout << "georient apply: " << in.records.size() << " points -> " << a.output << " ("
+  // Streamed: a chunk of records is read, mapped and written at a time (apply_coordinates.hpp).
+  CoordinateApplyOptions o;
+  o.read = read_options(a.read, source_frame, a.read.columns);
+  if (a.decimals >= 0) o.decimals = a.decimals;
+  o.comment = "georient apply " + a.transform + " -> " + to_string(out_frame);
+  AtomicOutputFile out(a.output);
+  const CoordinateApplyResult r = apply_to_coordinate_file(tf, out_frame, a.input, out.stream(), o);
+  out.commit();
+  for (const std::string& w : r.warnings) std::cerr << "georient apply: warning: " << w << '\n';
+  std::cout << "georient apply: " << r.points << " points -> " << a.output << " ("
             << to_string(out_frame) << ")\n";
   return kExitOk;
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "georient/coordinate_file.hpp"
 #include "georient/geodesy.hpp"
 
 namespace georient::cli {
@@ -36,7 +37,23 @@ Runner add_icp_command(CLI::App& app);
 std::string method_list();
 /// parse_frame, with its error turned into a UsageError naming the option.
 Frame frame_option(const std::string& spec, const char* option);
-/// Ids from repeated and comma-separated arguments, empty ones dropped.
+/// Ids from repeated and comma-separated arguments, blanks around each trimmed ("CP1, CP2"),
+/// empty ones dropped.
 std::vector<std::string> split_ids(const std::vector<std::string>& args);
+
+/// How to read coordinate files (coordinate_file.hpp ReadOptions), as options.
+struct ReadArgs {
+  std::string columns, sigma_unit;
+  std::vector<std::string> ignore_columns;
+  bool decimal_comma = false;
+};
+/// Adds --columns, --ignore-columns, --decimal-comma (and --sigma-unit when `with_sigma_unit`)
+/// to `app`. `columns_option` names the --columns option ("--columns", "--control-columns").
+void add_read_options(CLI::App& app, ReadArgs& args, const std::string& columns_option,
+                      bool with_sigma_unit = false);
+/// The ReadOptions for one file; `columns` is that file's --columns value (or empty to take
+/// args.columns). Throws UsageError for a bad column list or unit, before any file is read.
+ReadOptions read_options(const ReadArgs& args, const Frame& frame, const std::string& columns,
+                         const char* columns_option = "--columns");
 
 }  // namespace georient::cli

@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "georient " << sub << ": usage: " << e.what() << '\n';
     return kExitUsage;
+  } catch (const georient::RequestError& e) {  // the request does not fit the data: usage
+    std::cerr << "georient " << sub << ": usage: " << e.what() << '\n';
+    return kExitUsage;
   } catch (const std::exception& e) {  // georient::Error and anything else: bad input
     std::cerr << "georient " << sub << ": ERROR: " << e.what() << '\n';
     return kExitBadInput;

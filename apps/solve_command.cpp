@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "georient/apply_coordinates.hpp"
 #include "georient/atomic_file.hpp"
 #include "georient/closed_form.hpp"
 #include "georient/error.hpp"
@@ -21,6 +22,9 @@ struct SolveArgs {
   bool refine = false, snoop = false, loo = false;
   double robust = 0.0, sigma = 0.0, alpha = 0.001;
   std::string loss = "squared";
+  ReadArgs read;  // cli.hpp
+  std::string model_columns, control_columns;
+  CLI::Option* robust_option = nullptr;
 };
 
 void add_options(CLI::App& app, SolveArgs& a) {
@@ -60,13 +64,65 @@ void add_options(CLI::App& app, SolveArgs& a) {
   s->add_flag("--snoop", a.snoop,
               "Data snooping: remove the worst point and refit while Baarda's w-test rejects");
   s->add_flag("--loo", a.loo, "Leave-one-out residual of every control point");
-  s->add_option("--robust", a.robust,
-                "RANSAC with this inlier threshold in metres, then an adjustment on the inliers");
+  a.robust_option = s->add_option(
+      "--robust", a.robust,
+      "RANSAC with this inlier threshold in metres (> 0), then an adjustment on the inliers");
   s->add_option("--loss", a.loss,
                 "Robust loss of the adjustment: squared, huber:SCALE_M or cauchy:SCALE_M");
   s->add_option("--alpha", a.alpha, "Significance of each w-test (default 0.001: |w| > 3.29)");
   s->add_option("--sigma", a.sigma,
                 "A-priori sigma (m) of control points whose file has no sigma columns");
+  s->add_option("--model-columns", a.model_columns,
+                "Columns of a model file without a header: PNEZD-style letters or names "
+                "(id,x,y,z,skip)");
+  s->add_option("--control-columns", a.control_columns,
+                "Columns of a control file without a header: PNEZD-style letters (P id, N, E, "
+                "Z, D description) or names (id,n,e,h,skip)");
+  add_read_options(*s, a.read, "", true);
+}
+
+// Hints where users go wrong, on stderr: they do not change the result or the exit code.
+std::vector<std::string> hints(const SolveReport& r) {
+  std::vector<std::string> out;
+  const auto pairs = case_insensitive_pairs(r.only_in_model, r.only_in_control);
+  if (!pairs.empty()) {
+    out.push_back(std::to_string(r.points.size()) + " common point" +
+                  (r.points.size() == 1 ? "" : "s") + "; " + std::to_string(pairs.size()) +
+                  " more id" + (pairs.size() == 1 ? " matches" : "s match") +
+                  " if case is ignored (model '" + pairs[0].first + "', control '" +
+                  pairs[0].second + "'): ids are compared exactly, fix the spelling in one file");
+  }
+  Eigen::Matrix3Xd control(3, static_cast<Eigen::Index>(r.points.size()));
+  Eigen::Matrix3Xd model(3, control.cols());
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    control.col(static_cast<Eigen::Index>(i)) = r.points[i].control;
+    model.col(static_cast<Eigen::Index>(i)) = r.points[i].model;
+  }
+  const SolveRequest& q = r.request;
+  if (q.control_frame.kind == FrameKind::kLocal && looks_geodetic(control)) {
+    out.push_back(q.control_path +
+                  " looks like geodetic (latitude and longitude in degrees) but was read as "
+                  "local: use --control-frame geodetic");
+  }
+  if (q.model_frame.kind == FrameKind::kLocal && looks_geodetic(model)) {
+    out.push_back(q.model_path +
+                  " looks like geodetic (latitude and longitude in degrees) but was read as "
+                  "local: use --model-frame geodetic");
+  }
+  if (q.control_frame.kind == FrameKind::kUtmUps) {
+    // The control points are in the fit frame here: back through ECEF to latitude, longitude.
+    UtmZoneCheck zone(q.control_frame);
+    for (const PointResidual& p : r.points) {
+      try {
+        const Eigen::Vector3d g =
+            from_ecef(Frame::geodetic(q.control_frame.ellipsoid), to_ecef(r.fit_frame, p.control));
+        zone.add(p.id, g(0), g(1));
+      } catch (const std::exception&) {  // a hint never stops the run
+      }
+    }
+    if (const auto w = zone.warning(q.control_path)) out.push_back(*w);
+  }
+  return out;
 }
 
 int run(const SolveArgs& a) {
@@ -75,6 +131,15 @@ int run(const SolveArgs& a) {
   q.control_path = a.control;
   q.model_frame = frame_option(a.model_frame, "--model-frame");
   q.control_frame = frame_option(a.control_frame, "--control-frame");
+  q.model_read = read_options(a.read, q.model_frame, a.model_columns, "--model-columns");
+  q.control_read = read_options(a.read, q.control_frame, a.control_columns, "--control-columns");
+  if (!a.read.sigma_unit.empty()) {
+    q.control_read.sigma_unit = length_unit_from_name(a.read.sigma_unit);
+    if (!q.control_read.sigma_unit) {
+      throw UsageError("--sigma-unit: unknown unit '" + a.read.sigma_unit +
+                       "' (mm, cm, m, ft, usft)");
+    }
+  }
   const auto fit = fit_frame_choice_from_name(a.fit_frame);
   if (!fit) throw UsageError("--fit-frame: unknown value '" + a.fit_frame + "'");
   q.fit_frame = *fit;
@@ -111,11 +176,13 @@ int run(const SolveArgs& a) {
   adj.refine = a.refine;
   adj.snoop = a.snoop;
   adj.leave_one_out = a.loo;
-  if (a.robust < 0.0 || (a.robust > 0.0 && a.snoop)) {
-    throw UsageError(a.robust < 0.0 ? "--robust: the threshold must be positive"
-                                    : "--robust and --snoop are alternatives");
+  const bool robust = a.robust_option != nullptr && a.robust_option->count() > 0;
+  if (robust && !(a.robust > 0.0)) {  // 0 does not mean "off": leave --robust out for that
+    throw UsageError("--robust: the inlier threshold must be positive (metres), got " +
+                     a.robust_option->as<std::string>() + "; leave --robust out for no RANSAC");
   }
-  if (a.robust > 0.0) adj.ransac_threshold_m = a.robust;
+  if (robust && a.snoop) throw UsageError("--robust and --snoop are alternatives");
+  if (robust) adj.ransac_threshold_m = a.robust;
   if (a.sigma < 0.0) throw UsageError("--sigma: must be positive");
   if (a.sigma > 0.0) adj.apriori_sigma_m = a.sigma;
   if (!(a.alpha > 0.0 && a.alpha < 0.5)) throw UsageError("--alpha: must be in (0, 0.5)");
@@ -168,6 +235,8 @@ int run(const SolveArgs& a) {
   if (!transform_json.empty()) outputs.emplace_back(a.transform_out, transform_json);
   write_files_atomically(outputs);  // all or none
   if (!a.quiet) std::cout << text;
+  const std::vector<std::string> warnings = hints(report);
+  for (const std::string& w : warnings) std::cerr << "georient solve: warning: " << w << '\n';
   if (!report.ok()) {
     std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
               << (report.estimate.ok() ? report.adjustment_error

@@ -64,6 +64,10 @@ target_link_libraries(georient_batch PRIVATE Threads::Threads)
 georient_module(georient_qa SOURCES src/qa_report.cpp
   PUBLIC_DEPS georient_workflow PRIVATE_DEPS georient_geodesy fmt::fmt nlohmann_json::nlohmann_json)
 
+# Files from other tools: streaming apply of coordinate files, frame and zone hints.
+georient_module(georient_files SOURCES src/apply_coordinates.cpp
+  PUBLIC_DEPS georient_workflow georient_geodesy)
+
 # The umbrella target users link: georient::georient.
 get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)
 add_library(georient INTERFACE)

@@ -91,18 +91,45 @@ TEST(CoordinateFileTest, QuotedFieldsWithDelimitersAndEscapes) {
   EXPECT_EQ(w.records[0].coords, Eigen::Vector3d(7, 8, 9));
 }
 
-TEST(CoordinateFileTest, SigmaColumnsPositional) {
-  const CoordinateFile iso = read("P1 10 20 30 0.02\n");
+CoordinateFile read_with(const std::string& text, const ReadOptions& o,
+                         const Frame& frame = Frame::local()) {
+  std::istringstream in(text);
+  return read_coordinates(in, "pts.csv", frame, o);
+}
+
+std::string read_error_with(const std::string& text, const ReadOptions& o,
+                            const Frame& frame = Frame::local()) {
+  try {
+    read_with(text, o, frame);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+ReadOptions columns(const std::string& spec) {
+  ReadOptions o;
+  o.columns = spec;
+  return o;
+}
+
+// Sigmas come only from named columns: a header, or --columns with sigma names.
+TEST(CoordinateFileTest, SigmaColumnsNamedByColumnsOption) {
+  ReadOptions o;
+  o.columns = "id,x,y,z,sigma";
+  const CoordinateFile iso = read_with("P1 10 20 30 0.02\n", o);
   EXPECT_EQ(iso.sigma_layout, SigmaLayout::kIsotropic);
   ASSERT_TRUE(iso.records[0].covariance.has_value());
   EXPECT_EQ(*iso.records[0].covariance, Eigen::Matrix3d::Identity() * (0.02 * 0.02));
 
-  const CoordinateFile axis = read("P1 10 20 30 0.01 0.02 0.05\n");
+  o.columns = "id,x,y,z,sx,sy,sz";
+  const CoordinateFile axis = read_with("P1 10 20 30 0.01 0.02 0.05\n", o);
   EXPECT_EQ(axis.sigma_layout, SigmaLayout::kPerAxis);
   EXPECT_EQ(*axis.records[0].covariance,
             Eigen::Vector3d(0.01 * 0.01, 0.02 * 0.02, 0.05 * 0.05).asDiagonal().toDenseMatrix());
 
-  const CoordinateFile full = read("P1 10 20 30 0.01 0.02 0.05 0.5 -0.25 0.1\n");
+  o.columns = "id,x,y,z,sx,sy,sz,rxy,rxz,ryz";
+  const CoordinateFile full = read_with("P1 10 20 30 0.01 0.02 0.05 0.5 -0.25 0.1\n", o);
   EXPECT_EQ(full.sigma_layout, SigmaLayout::kFull);
   Eigen::Matrix3d want;
   want << 1e-4, 0.5 * 0.01 * 0.02, -0.25 * 0.01 * 0.05,  //
@@ -209,29 +236,60 @@ TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
       {"inf", "P1 1 -inf 3\n", "pts.csv:1: column 3 (\"-inf\"): not a finite number"},
       {"overflow", "P1 1 2 1e400\n",
        "pts.csv:1: column 4 (\"1e400\"): out of the range of a double"},
-      {"decimal comma", "P1;1,5;2;3\n", "pts.csv:1: column 2 (\"1,5\"): not a number"},
+      {"decimal comma in a , file", "P1,\"1,5\",2,3\n",
+       "pts.csv:1: column 2 (\"1,5\"): not a number (decimal comma? In a ','-delimited file "
+       "461594,3437 is two fields: write ';' between the fields, then decimal commas are read)"},
+      {"split decimal commas", "P1,461594,3437,5216105,0307,426,6208\n",
+       "pts.csv:1: 7 columns and no header: name the columns with a header line (e.g. "
+       "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file without either has "
+       "exactly id c1 c2 c3 (decimal comma? In a ','-delimited file 461594,3437 is two fields: "
+       "write ';' between the fields, then decimal commas are read)"},
+      {"split decimal commas after a header", "id,e,n,h\nP1,461594,3437,5216105,0307,426,6208\n",
+       "pts.csv:2: 7 columns, expected 4 as in the header (line 1) (decimal comma? In a "
+       "','-delimited file 461594,3437 is two fields: write ';' between the fields, then decimal "
+       "commas are read)"},
+      {"decimal comma after a decimal point", "P1;1.5;2;3\nP2;1,5;2;3\n",
+       "pts.csv:2: column 2 (\"1,5\"): decimal comma, but line 1 has a decimal point (a file uses "
+       "one decimal separator)"},
+      {"decimal point after a decimal comma", "P1;1;2,5;3\nP2;1;2;3.25\n",
+       "pts.csv:2: column 4 (\"3.25\"): decimal point, but line 1 has a decimal comma (a file "
+       "uses one decimal separator)"},
+      {"thousands separator", "P1;1.234,5;2;3\n",
+       "pts.csv:1: column 2 (\"1.234,5\"): not a number"},
+      {"decimal comma in a blank-separated file", "P1 1 2 3\nP2 1,5 2 3\n",
+       "pts.csv:2: mixed delimiters: ',' in column 2 (\"1,5\") (the file is whitespace-delimited, "
+       "detected on line 1) (decimal comma? --decimal-comma reads them)"},
+      {"five columns without a header", "P1 1 2 3 0.02\n",
+       "pts.csv:1: 5 columns and no header: name the columns with a header line (e.g. "
+       "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file without either has "
+       "exactly id c1 c2 c3"},
+      {"omega phi kappa after the coordinates", "IMG1 10 20 30 1.5 -0.3 91.2\n",
+       "pts.csv:1: 7 columns and no header: name the columns with a header line (e.g. "
+       "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file without either has "
+       "exactly id c1 c2 c3"},
       {"empty field", "P1,1,,3\n", "pts.csv:1: column 3 (\"\"): empty field"},
-      {"wrong count", "P1 1 2\n",
-       "pts.csv:1: 3 columns, expected 4, 5, 7 or 10 (id c1 c2 c3 [s | s1 s2 s3 [r12 r13 r23]])"},
+      {"wrong count", "P1 1 2\n", "pts.csv:1: 3 columns, expected 4 (id c1 c2 c3)"},
       {"count changes", "P1 1 2 3\nP2 1 2 3 0.1\n",
        "pts.csv:2: 5 columns, expected 4 as on the first data line (line 1)"},
       {"count vs header", "id x y z\nP1 1 2 3\nP2 1 2 3 4\n",
        "pts.csv:3: 5 columns, expected 4 as in the header (line 1)"},
-      {"trailing delimiter", "P1,1,2,3,\n", "pts.csv:1: column 5 (\"\"): empty field"},
+      {"trailing delimiter", "id,x,y,z\nP1,1,2,3,\n",
+       "pts.csv:2: 5 columns, expected 4 as in the header (line 1)"},
       {"empty id", ",1,2,3\n", "pts.csv:1: column 1 (\"\"): empty point id"},
       {"empty quoted id", "\"\" 1 2 3\n", "pts.csv:1: column 1 (\"\"): empty point id"},
       {"duplicate id", "A 1 2 3\nB 1 2 3\n# x\nA 4 5 6\n",
        "pts.csv:4: duplicate point id \"A\" (first on line 1)"},
-      {"zero sigma", "P1 1 2 3 0\n",
-       "pts.csv:1: column 5 (\"0\"): standard deviation must be positive"},
-      {"negative sigma", "P1 1 2 3 0.1 -0.2 0.1\n",
-       "pts.csv:1: column 6 (\"-0.2\"): standard deviation must be positive"},
-      {"correlation 1", "P1 1 2 3 0.1 0.1 0.1 1 0 0\n",
-       "pts.csv:1: column 8 (\"1\"): correlation outside (-1, 1)"},
-      {"correlation -1.5", "P1 1 2 3 0.1 0.1 0.1 0 0 -1.5\n",
-       "pts.csv:1: column 10 (\"-1.5\"): correlation outside (-1, 1)"},
-      {"not positive definite", "P1 1 2 3 0.1 0.1 0.1 0.9 0.9 -0.9\n",
-       "pts.csv:1: correlations (r12 r13 r23) = (0.9, 0.9, -0.9) do not form a positive-definite "
+      {"zero sigma", "id x y z s\nP1 1 2 3 0\n",
+       "pts.csv:2: column 5 (\"0\"): standard deviation must be positive"},
+      {"negative sigma", "id x y z sx sy sz\nP1 1 2 3 0.1 -0.2 0.1\n",
+       "pts.csv:2: column 6 (\"-0.2\"): standard deviation must be positive"},
+      {"correlation 1", "id x y z sx sy sz rxy rxz ryz\nP1 1 2 3 0.1 0.1 0.1 1 0 0\n",
+       "pts.csv:2: column 8 (\"1\"): correlation outside (-1, 1)"},
+      {"correlation -1.5", "id x y z sx sy sz rxy rxz ryz\nP1 1 2 3 0.1 0.1 0.1 0 0 -1.5\n",
+       "pts.csv:2: column 10 (\"-1.5\"): correlation outside (-1, 1)"},
+      {"not positive definite",
+       "id x y z sx sy sz rxy rxz ryz\nP1 1 2 3 0.1 0.1 0.1 0.9 0.9 -0.9\n",
+       "pts.csv:2: correlations (r12 r13 r23) = (0.9, 0.9, -0.9) do not form a positive-definite "
        "covariance"},
       {"NUL byte", std::string("P1 1 2 3\nP2 1 \0 3\n", 18),
        "pts.csv:2: NUL byte at byte 6 (binary file?)"},
@@ -256,12 +314,12 @@ TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
        "pts.csv:1: column 1 (\"P1\"): text after the closing quote"},
       {"unknown header", "id,x,y,z,color\nP1,1,2,3,red\n",
        "pts.csv:1: column 5 (\"color\"): unknown column name for a local frame (expected id, x, "
-       "y, z, sigma, sx, sy, sz, rxy, ...); the line was read as a header since its fields 2-4 are "
-       "not numbers"},
+       "y, z, sigma, sx, sy, sz, rxy, code, ...); the line was read as a header since its fields "
+       "2-4 are not numbers (--ignore-columns NAME ignores a column)"},
       {"words only", "P1 a b c\n",
        "pts.csv:1: column 1 (\"P1\"): unknown column name for a local frame (expected id, x, y, "
-       "z, sigma, sx, sy, sz, rxy, ...); the line was read as a header since its fields 2-4 are "
-       "not numbers"},
+       "z, sigma, sx, sy, sz, rxy, code, ...); the line was read as a header since its fields "
+       "2-4 are not numbers (--ignore-columns NAME ignores a column)"},
       {"S in longitude column", "P 47d22'N 8d32'S 0\n",
        "pts.csv:1: column 3 (\"8d32'S\"): hemisphere N/S in the longitude column", g},
       {"x in geodetic header", "id,x,y,h\nP1,1,2,3\n",
@@ -269,9 +327,10 @@ TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
       {"duplicate header role", "id,x,y,z,easting\nP1,1,2,3,4\n",
        "pts.csv:1: column 5 (\"easting\"): same meaning as column 2 (\"x\")"},
       {"header without id", "x,y,z,sigma\n1,2,3,4\n",
-       "pts.csv:1: header has no id column (id, name, point or pt)"},
+       "pts.csv:1: header has no id column (id, name, label, point or pt)"},
       {"header missing coordinate", "id,e,n,sigma\nP,1,2,3\n",
-       "pts.csv:1: header has no column for coordinate 3 (h|height|u|up|z|alt|altitude|ellh)",
+       "pts.csv:1: header has no column for coordinate 3 "
+       "(h|height|u|up|z|alt|altitude|ellh|elevation|elev)",
        Frame::utm(32, true)},
       {"partial sigmas", "id,x,y,z,sx,sy\nP,1,2,3,4,5\n",
        "pts.csv:1: header has 2 of the 3 per-axis sigmas; give all three"},
@@ -309,7 +368,8 @@ TEST(CoordinateFileTest, OverlongLineIsRejected) {
 }
 
 TEST(CoordinateFileTest, MatchByIdFollowsSourceOrderAndListsUnpaired) {
-  const CoordinateFile model = read("m1 1 0 0 0.5\nm2 2 0 0 0.5\nB 3 0 0 0.5\nA 4 0 0 0.25\n");
+  const CoordinateFile model =
+      read("id x y z sigma\nm1 1 0 0 0.5\nm2 2 0 0 0.5\nB 3 0 0 0.5\nA 4 0 0 0.25\n");
   const CoordinateFile control =
       read("A,40,0,0\nC,50,0,0\nB,30,0,0\nb,31,0,0\n", Frame::ecef(), "control.csv");
   const Matched m = match_by_id(model, control);
@@ -322,10 +382,235 @@ TEST(CoordinateFileTest, MatchByIdFollowsSourceOrderAndListsUnpaired) {
   ASSERT_TRUE(m.source_covariance[1].has_value());
   EXPECT_EQ((*m.source_covariance[1])(0, 0), 0.0625);  // A's sigma, not B's
   EXPECT_FALSE(m.target_covariance[0].has_value());
-  EXPECT_EQ(m.source_line, (std::vector<int>{3, 4}));
+  EXPECT_EQ(m.source_line, (std::vector<int>{4, 5}));
   EXPECT_EQ(m.target_line, (std::vector<int>{3, 1}));
   EXPECT_EQ(m.only_in_source, (std::vector<std::string>{"m1", "m2"}));
   EXPECT_EQ(m.only_in_target, (std::vector<std::string>{"C", "b"}));  // ids are case-sensitive
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files from other tools: column mapping, header aliases and units, decimal commas.
+
+TEST(CoordinateFileTest, TotalStationLettersPnezdPenzPnez) {
+  ReadOptions o;
+  o.columns = "PNEZD";
+  o.keep_descriptions = true;
+  // N and E are the frame's northing and easting: local y and x.
+  const CoordinateFile f = read_with(
+      "1 5216105.03 461594.34 426.6 CP\n"
+      "2 5216111.5 461887.1 433 TREE OAK\n"  // a description with blanks takes the rest
+      "3 5216120 461900 430\n",              // a missing trailing description
+      o);
+  ASSERT_EQ(f.records.size(), 3u);
+  expect_coords(f.records[0], "1", 461594.34, 5216105.03, 426.6, 1);
+  EXPECT_EQ(f.records[0].descriptions, std::vector<std::string>{"CP"});
+  EXPECT_EQ(f.records[1].descriptions, std::vector<std::string>{"TREE OAK"});
+  EXPECT_EQ(f.records[2].descriptions, std::vector<std::string>{""});
+  EXPECT_EQ(f.sigma_layout, SigmaLayout::kNone);
+  EXPECT_EQ(f.format.description_names, std::vector<std::string>{"description"});
+
+  o.columns = "PENZ";
+  const CoordinateFile penz = read_with("A,461594.34,5216105.03,426.6\n", o, Frame::utm(32, true));
+  expect_coords(penz.records[0], "A", 461594.34, 5216105.03, 426.6, 1);
+  o.columns = "pnez";  // letters are case-insensitive
+  const CoordinateFile geo = read_with("A;47,1;8,5;400\n", o, Frame::geodetic());
+  expect_coords(geo.records[0], "A", 47.1, 8.5, 400, 1);  // N = latitude, E = longitude
+}
+
+TEST(CoordinateFileTest, ColumnNamesListWithSkipAndUnits) {
+  ReadOptions o;
+  o.columns = "id,n,e,h,skip";
+  const CoordinateFile f = read_with("A 200 100 5 99\nB 201 101 6 98\n", o, Frame::utm(32, true));
+  expect_coords(f.records[1], "B", 101, 201, 6, 2);
+  EXPECT_TRUE(f.records[1].descriptions.empty());
+  o.columns = "id, x, y, z, sigma [mm]";  // blanks around names, a unit on the sigma
+  o.coordinate_unit = LengthUnit::kMetre;
+  const CoordinateFile s = read_with("A 1 2 3 5\n", o);
+  EXPECT_NEAR((*s.records[0].covariance)(0, 0), 0.005 * 0.005, 1e-18);
+  // The last column is not free here, so a missing one is an error.
+  o.columns = "id,x,y,z,sigma";
+  EXPECT_EQ(read_error_with("A 1 2 3 0.1\nB 1 2 3\n", o),
+            "pts.csv:2: 4 columns, expected 5 as --columns says");
+}
+
+TEST(CoordinateFileTest, ColumnSpecErrors) {
+  EXPECT_THAT(read_error_with("A 1 2 3\n", columns("PXYZ")),
+              StartsWith("pts.csv: --columns \"PXYZ\": letter X is not one of P (point id)"));
+  EXPECT_EQ(read_error_with("A 1 2 3\n", columns("PNEZ"), Frame::ecef()),
+            "pts.csv: --columns \"PNEZ\": N and E (north, east) do not name ecef coordinates; "
+            "name the columns, e.g. --columns id,x,y,z");
+  EXPECT_EQ(read_error_with("A 1 2 3\n", columns("id,x,y")),
+            "pts.csv: --columns \"id,x,y\" has no column for coordinate 3 "
+            "(z|h|height|u|up|alt|altitude|ellh|elevation|elev)");
+  EXPECT_EQ(read_error_with("A 1 2 3\n", columns("id,x,,z")),
+            "pts.csv: --columns \"id,x,,z\": item 3 is empty");
+  EXPECT_THAT(read_error_with("A 1 2 3\n", columns("id,x,y,z,colour")),
+              StartsWith("pts.csv: --columns \"id,x,y,z,colour\": item 5 (\"colour\"): unknown "
+                         "column name for a local frame"));
+  // check_column_spec says the same without a file.
+  EXPECT_THROW(check_column_spec("PNEZQ", Frame::local()), Error);
+  EXPECT_NO_THROW(check_column_spec("PNEZD", Frame::local()));
+  // --columns on a file that has a header.
+  EXPECT_EQ(read_error_with("Point,Northing,Easting,Elevation\nA,1,2,3\n", columns("PNEZ")),
+            "pts.csv:1: this looks like a header line (column 3 is \"Easting\"), but --columns "
+            "describes files without one: drop --columns (the header names the columns) or the "
+            "header line");
+}
+
+TEST(CoordinateFileTest, HeaderAliasesUnitsAndDescriptiveColumns) {
+  const Frame utm = Frame::utm(32, true);
+  const CoordinateFile f = read(
+      "Point,Northing,Easting,Elevation,Code\n"
+      "GCP1,5216105.03,461594.34,426.6,42\n",  // a numeric code is text, never a sigma
+      utm);
+  expect_coords(f.records[0], "GCP1", 461594.34, 5216105.03, 426.6, 2);
+  EXPECT_EQ(f.sigma_layout, SigmaLayout::kNone);
+  EXPECT_FALSE(f.records[0].covariance.has_value());
+  EXPECT_TRUE(f.records[0].descriptions.empty());  // kept only on request
+  EXPECT_EQ(f.format.description_names, std::vector<std::string>{"Code"});
+
+  ReadOptions keep;
+  keep.keep_descriptions = true;
+  const CoordinateFile g = read_with(
+      "Label Easting [m] Northing [m] Height (m) Remarks Desc\n"  // blank-split bracketed units
+      "A 1 2 3 \"set, new\" x\n",
+      keep, utm);
+  expect_coords(g.records[0], "A", 1, 2, 3, 2);
+  EXPECT_EQ(g.records[0].descriptions, (std::vector<std::string>{"set, new", "x"}));
+  EXPECT_EQ(g.format.coordinate_unit, LengthUnit::kMetre);
+
+  const CoordinateFile h = read("Name;E;N;Height;Feature Code;Description\nA;1;2;3;TRE;oak\n", utm);
+  EXPECT_EQ(h.format.description_names, (std::vector<std::string>{"Feature Code", "Description"}));
+  const CoordinateFile lat =
+      read("id,lat [deg],lon [°],h [m]\nA,47.1,8.5,400\n", Frame::geodetic());
+  expect_coords(lat.records[0], "A", 47.1, 8.5, 400, 2);
+}
+
+TEST(CoordinateFileTest, UnknownColumnsAreErrorsUnlessIgnored) {
+  const std::string text = "id,x,y,z,omega,phi,kappa\nIMG1,10,20,30,1.5,-0.3,91.2\n";
+  EXPECT_THAT(read_error(text),
+              StartsWith("pts.csv:1: column 5 (\"omega\"): unknown column name for a local frame"));
+  ReadOptions o;
+  o.ignore_columns = {"Omega", "phi", "KAPPA"};
+  o.keep_descriptions = true;
+  const CoordinateFile f = read_with(text, o);
+  expect_coords(f.records[0], "IMG1", 10, 20, 30, 2);
+  EXPECT_EQ(f.sigma_layout, SigmaLayout::kNone);
+  EXPECT_TRUE(f.records[0].descriptions.empty());  // ignored columns are not carried
+}
+
+TEST(CoordinateFileTest, UnitsAgreeWithTheFrameAndSigmasAreConverted) {
+  const Frame utm = Frame::utm(32, true);
+  EXPECT_EQ(read_error("id,Easting [ft],n,h\nA,1,2,3\n", utm),
+            "pts.csv:1: column 2 (\"Easting [ft]\"): unit ft, but utm coordinates are metres "
+            "(georient does not convert coordinates: convert the file, or read it in a local "
+            "frame)");
+  EXPECT_EQ(read_error("id,lat [m],lon,h\nA,1,2,3\n", Frame::geodetic()),
+            "pts.csv:1: column 2 (\"lat [m]\"): unit m, but latitude and longitude are angles "
+            "(deg)");
+  EXPECT_EQ(read_error("id,x [m],y [ft],z\nA,1,2,3\n"),
+            "pts.csv:1: column 3 (\"y [ft]\"): unit ft disagrees with column 2's m");
+  EXPECT_EQ(read_error("id,x,y,z,sigma [mm]\nA,1,2,3,4\n"),
+            "pts.csv:1: column 5 (\"sigma [mm]\"): sigmas in mm, but the unit of the local "
+            "coordinates is not stated (name it in a coordinate column, e.g. \"x [m]\")");
+  EXPECT_EQ(read_error("id,x,y,z,sigma [furlong]\nA,1,2,3,4\n"),
+            "pts.csv:1: column 5 (\"sigma [furlong]\"): unknown unit \"furlong\" (mm, cm, m, ft, "
+            "usft; deg for angles)");
+  // Feet coordinates, millimetre sigmas: the covariance is in feet.
+  const CoordinateFile ft = read("id,x [ft],y [ft],z [ft],sigma [mm]\nA,1,2,3,3\n");
+  EXPECT_EQ(ft.format.coordinate_unit, LengthUnit::kFoot);
+  EXPECT_NEAR(std::sqrt((*ft.records[0].covariance)(2, 2)), 0.003 / 0.3048, 1e-15);
+  // sigma_mm-style names in a metric frame, per axis.
+  const CoordinateFile mm = read("id,e,n,h,sx_mm,sy_mm,sz_cm\nA,1,2,3,8,8,1.5\n", utm);
+  EXPECT_NEAR(std::sqrt((*mm.records[0].covariance)(0, 0)), 0.008, 1e-15);
+  EXPECT_NEAR(std::sqrt((*mm.records[0].covariance)(2, 2)), 0.015, 1e-15);
+  // --sigma-unit for sigma columns without a unit; US survey feet into metres.
+  ReadOptions o;
+  o.sigma_unit = LengthUnit::kUsSurveyFoot;
+  const CoordinateFile us = read_with("id,e,n,h,sigma\nA,1,2,3,1\n", o, utm);
+  EXPECT_NEAR(std::sqrt((*us.records[0].covariance)(1, 1)), 1200.0 / 3937.0, 1e-15);
+  // Geodetic sigmas are metres (north, east, up).
+  const CoordinateFile g =
+      read("id,lat,lon,h,slat_mm,slon_mm,sh_mm\nA,47,8,400,8,8,15\n", Frame::geodetic());
+  EXPECT_NEAR(std::sqrt((*g.records[0].covariance)(2, 2)), 0.015, 1e-15);
+  EXPECT_EQ(length_unit_from_name("US Survey Foot"), LengthUnit::kUsSurveyFoot);
+  EXPECT_EQ(length_unit_from_name("furlong"), std::nullopt);
+  EXPECT_DOUBLE_EQ(metres_per(LengthUnit::kFoot), 0.3048);
+}
+
+TEST(CoordinateFileTest, DecimalCommaDetectedInSemicolonFilesOrForced) {
+  const CoordinateFile f = read(
+      "Name;Easting;Northing;Height\n"
+      "GCP01;461594,3437;5216105,0307;426,6208\n"
+      "GCP02;461887;5216111,5;433\n",
+      Frame::utm(32, true));
+  EXPECT_TRUE(f.format.decimal_comma);
+  expect_coords(f.records[0], "GCP01", 461594.3437, 5216105.0307, 426.6208, 2);
+  expect_coords(f.records[1], "GCP02", 461887, 5216111.5, 433, 3);
+  // Without a header: the header test reads "461594,3437" as a number.
+  const CoordinateFile h = read("A;1,5;2,5;3,5\n");
+  EXPECT_FALSE(h.has_header);
+  expect_coords(h.records[0], "A", 1.5, 2.5, 3.5, 1);
+  // A ';' file with decimal points stays as it was.
+  const CoordinateFile p = read("A;1.5;2;3\n");
+  EXPECT_FALSE(p.format.decimal_comma);
+  // Forced, in tab and blank files (a ',' is then never the delimiter); DMS seconds too.
+  ReadOptions o;
+  o.decimal_comma = true;
+  const CoordinateFile t = read_with("A\t1,5\t2,25\t-3\n", o);
+  EXPECT_EQ(t.delimiter, '\t');
+  expect_coords(t.records[0], "A", 1.5, 2.25, -3, 1);
+  const CoordinateFile g = read_with("A 47:22:14,5 8:30:0 400,5\n", o, Frame::geodetic());
+  EXPECT_NEAR(g.records[0].coords(0), 47 + 22 / 60.0 + 14.5 / 3600, 1e-12);
+  EXPECT_EQ(g.records[0].coords(2), 400.5);
+  EXPECT_EQ(read_error_with("A 1.5 2 3\n", o),
+            "pts.csv:1: column 2 (\"1.5\"): decimal point in a file read with --decimal-comma");
+  EXPECT_EQ(read_error_with("A,1,2,3\n", o),
+            "pts.csv:1: --decimal-comma, but the fields seem to be separated by ','; decimal "
+            "commas need ';', tab or blanks between the fields");
+}
+
+TEST(CoordinateFileTest, StreamingReaderHashesIdsAndConfirmsDuplicatesExactly) {
+  const std::string path = testing::TempDir() + "/georient_stream_ids.csv";
+  {
+    std::ofstream out(path);
+    out << "id,x,y,z\n";
+    for (int i = 0; i < 50000; ++i) out << "P" << i << "," << i << ",0,0\n";
+  }
+  {
+    CoordinateReader r(path, Frame::local());
+    CoordinateRecord rec;
+    int n = 0;
+    while (r.next(rec)) {
+      ++n;
+      ASSERT_EQ(rec.coords(0), n - 1);
+    }
+    EXPECT_EQ(n, 50000);
+    EXPECT_FALSE(r.next(rec));  // stays at the end
+  }
+  {
+    std::ofstream out(path, std::ios::app);
+    out << "P1234,1,2,3\n";  // a real duplicate, far from its first line
+  }
+  CoordinateReader r(path, Frame::local());
+  CoordinateRecord rec;
+  try {
+    while (r.next(rec)) {
+    }
+    ADD_FAILURE() << "no duplicate reported";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ":50002: duplicate point id \"P1234\" (first on line 1236)");
+  }
+  std::remove(path.c_str());
+}
+
+TEST(CoordinateFileTest, CaseInsensitivePairs) {
+  const auto p = case_insensitive_pairs({"gcp01", "gcp02", "X", "cp1"}, {"GCP02", "GCP01", "Cp1"});
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[0], (std::pair<std::string, std::string>{"gcp01", "GCP01"}));
+  EXPECT_EQ(p[2], (std::pair<std::string, std::string>{"cp1", "Cp1"}));
+  EXPECT_TRUE(case_insensitive_pairs({"A"}, {"B"}).empty());
 }
 
 }  // namespace

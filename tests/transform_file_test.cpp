@@ -138,6 +138,13 @@ TEST_F(TransformFileTest, MissingKey) {
             "t.json: key \"georient_transform\": missing");
 }
 
+// The JSON report of `solve --json` given where a transform file belongs: say what to pass.
+TEST_F(TransformFileTest, ReportIsRecognised) {
+  EXPECT_EQ(error_of("{\"georient_report\": 1, \"transform\": {}}"),
+            "t.json: this is a report (\"georient_report\"), not a transform file; pass the file "
+            "written by --transform-out");
+}
+
 TEST_F(TransformFileTest, WrongType) {
   EXPECT_EQ(error_of(similarity_json("scale", "\"1.5\"")),
             "t.json: key \"scale\": expected a number, got string");

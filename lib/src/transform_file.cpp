@@ -256,6 +256,12 @@ TransformFile parse_transform_file(std::string_view text, const std::string& nam
   }
   if (!root.is_object()) throw Error(name + ": expected a JSON object, got " + type_name(root));
 
+  if (root.contains("georient_report") && !root.contains("georient_transform")) {
+    // The JSON report of `solve --json` is the usual mix-up: say what to pass instead.
+    throw Error(name +
+                ": this is a report (\"georient_report\"), not a transform file; pass the "
+                "file written by --transform-out");
+  }
   const json& version = require(root, name, "georient_transform");
   if (!version.is_number_integer()) {
     fail(name, "georient_transform", "expected an integer version, got " + version.dump());

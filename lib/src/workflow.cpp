@@ -225,8 +225,10 @@ SolveReport run_solve(const SolveRequest& req) {
   if (req.kind != TransformKind::kAffine && req.method && *req.method == Method::kAffine) {
     throw Error(std::string("--method affine gives an affine transform: use --kind affine"));
   }
-  const CoordinateFile model = read_coordinate_file(req.model_path, req.model_frame);
-  const CoordinateFile control = read_coordinate_file(req.control_path, req.control_frame);
+  const CoordinateFile model =
+      read_coordinate_file(req.model_path, req.model_frame, req.model_read);
+  const CoordinateFile control =
+      read_coordinate_file(req.control_path, req.control_frame, req.control_read);
   const Matched matched = match_by_id(model, control);
   const Eigen::Index n = static_cast<Eigen::Index>(matched.ids.size());
 
@@ -241,9 +243,9 @@ SolveReport run_solve(const SolveRequest& req) {
   for (const std::string& id : req.check_ids) {
     if (std::find(matched.ids.begin(), matched.ids.end(), id) == matched.ids.end()) {
       const bool in_model = model.find(id) != nullptr, in_control = control.find(id) != nullptr;
-      throw Error("check point '" + id + "' is not in both files (" + req.model_path + ": " +
-                  (in_model ? "present" : "missing") + ", " + req.control_path + ": " +
-                  (in_control ? "present" : "missing") + ")");
+      throw RequestError("check point '" + id + "' is not in both files (" + req.model_path + ": " +
+                         (in_model ? "present" : "missing") + ", " + req.control_path + ": " +
+                         (in_control ? "present" : "missing") + ")");
     }
     checks.insert(id);
   }

@@ -10,34 +10,61 @@
 //     CRLF line ends and a UTF-8 byte-order mark are accepted.
 //   - A field starting with '"' is quoted: it may contain delimiters, '#' and blanks, and "" stands
 //     for one '"'. A '"' inside an unquoted field is literal (the DMS seconds mark 14.5").
-//   - Columns without a header:  id c1 c2 c3 [s | s1 s2 s3 [r12 r13 r23]]  (4, 5, 7 or 10 fields;
-//     the first data line fixes the count for the whole file).
+//   - Columns without a header: exactly  id c1 c2 c3  (4 fields). A headerless file with more
+//     fields is an error that asks for a header or ReadOptions::columns (`--columns`): numbers
+//     after the coordinates (sigmas, omega phi kappa, codes) are never guessed.
+//   - ReadOptions::columns maps the fields of a file without a header: letters P (point id),
+//     N (north), E (east), Z (height), D (description: carried, not read), as total stations
+//     export them ("PNEZD", "PENZ", "PNEZ"), or comma-separated names from the header vocabulary
+//     below plus `skip` ("id,n,e,h,skip", "id,x,y,z,sigma [mm]"). N and E are the frame's
+//     northing and easting (local: y and x; geodetic: lat and lon); an ecef frame takes names only.
+//     A trailing D/description column may be empty, missing, or contain blanks (it takes the rest
+//     of a whitespace-delimited line). With columns given, a header line is an error.
 //   - An optional header line names the columns. It is recognised when none of the first line's
 //     fields 2..4 reads as a number (or, in a geodetic frame, as an angle). Names are matched
-//     case-insensitively, in any order; an unknown name is an error naming the column.
+//     case-insensitively, in any order, blanks and '-' read as '_' (`Feature Code` =
+//     `feature_code`); an unknown name is an error naming the column, unless it is listed in
+//     ReadOptions::ignore_columns (`--ignore-columns`), which reads it as ignored.
+//   - A name may carry a unit: `Easting [m]`, `Height (ft)`, `sigma [mm]`, `sx_mm`, `lat [deg]`.
+//     Length units: mm, cm, m, ft (international foot, 0.3048 m), usft (US survey foot,
+//     1200/3937 m). Coordinates are never converted: a coordinate unit must agree with the frame
+//     (metres for ecef/utm/ups/enu and geodetic heights, degrees for latitude and longitude; an
+//     error otherwise); in a local frame it states the unit of the file (all coordinate columns
+//     and ReadOptions::coordinate_unit must agree). Sigma columns with a unit (or
+//     ReadOptions::sigma_unit) are converted into the coordinate unit, which must then be known.
 //
 // Header names (per frame kind; c1 c2 c3 are the frame's canonical coordinates):
-//   id                  id, name, point, pt, point_id, pointid
+//   id                  id, name, label, point, pt, point_id, pointid, station
 //   ecef                c1 x, c2 y, c3 z
 //   local               c1 x|e|east|easting, c2 y|n|north|northing,
-//                       c3 z|h|height|u|up|alt|altitude|ellh
+//                       c3 z|h|height|u|up|alt|altitude|ellh|elevation|elev
 //   utm/ups, enu        c1 e|east|easting|x, c2 n|north|northing|y,
-//                       c3 h|height|u|up|z|alt|altitude|ellh
+//                       c3 h|height|u|up|z|alt|altitude|ellh|elevation|elev
 //   geodetic            c1 lat|latitude|phi, c2 lon|long|longitude|lambda,
-//                       c3 h|height|u|up|z|alt|altitude|ellh
+//                       c3 h|height|u|up|z|alt|altitude|ellh|elevation|elev
+//   descriptive         code, desc, descr, description, feature, feature_code, featurecode,
+//                       remark, remarks, comment, comments, note, notes, layer: text, carried
+//                       (CoordinateRecord::descriptions when ReadOptions::keep_descriptions),
+//                       never read as numbers
+//   skip                skip: ignored (not carried)
 //   isotropic sigma     sigma, s, sd, std
 //   per-axis sigmas     PREFIX + AXIS with PREFIX one of s, sd, sigma, sigma_, sd_, std_ and AXIS
-//   an
-//                       axis letter of the coordinate: ecef x y z; local x|e y|n z|u|h; utm/enu
-//                       e|x n|y u|h|z; geodetic lat|n lon|e h|u  (sx, sigma_x, se, sn, su, slat,
-//                       slon, sh, ...)
+//                       an axis letter of the coordinate: ecef x y z; local x|e y|n z|u|h;
+//                       utm/enu e|x n|y u|h|z; geodetic lat|n lon|e h|u  (sx, sigma_x, se, sn,
+//                       su, slat, slon, sh, ...)
 //   correlations        PREFIX + AXIS + AXIS (either order, optionally with '_' between) with
 //                       PREFIX r, rho, r_, rho_ (rxy rxz ryz, ren reu rnu, rho_x_y, ...)
 //   A header must have the id and the three coordinates, and then no sigma, the isotropic sigma,
 //   the three per-axis sigmas, or the three sigmas and the three correlations.
 //
 // Values:
-//   - Numbers are C-locale decimals (std::from_chars: no locale, no decimal comma, no hex).
+//   - Numbers are C-locale decimals (std::from_chars: no locale, no hex, no thousands separator)
+//     with '.' as the decimal point; or with a decimal comma (European exports): detected in a
+//     ';'-delimited file from its numbers (the first number with a ',' or a '.' fixes the
+//     separator for the whole file; the other one later is an error naming both lines), or
+//     forced by ReadOptions::decimal_comma (`--decimal-comma`) for ';', tab or blank delimiters.
+//     In a ','-delimited file a decimal comma cannot be told from a field separator: the errors
+//     it causes (wrong column count, a quoted "461594,3437") ask "decimal comma?".
 //   - In a geodetic frame the latitude and longitude fields may be decimal degrees or
 //     degrees-minutes-seconds as read by GeographicLib::DMS::Decode: 47°22'14.5"N, 47:22:14.5,
 //     47d22'14.5"S, -8:32:10.2, 8.5W. Also d/m/s letters, 8d32m10.2sE: after a 'd' and an 'm'
@@ -60,13 +87,21 @@
 // (1e400), empty or duplicate id (both lines named), non-positive sigma, a correlation outside (-1,
 // 1), a covariance that is not positive definite (a Cholesky pivot of the correlation matrix below
 // 1e-8), NUL bytes, an id that is not valid UTF-8, a latitude out of range, an unterminated quote,
-// a line longer than 1 MiB. No record is ever skipped silently.
+// a line longer than 1 MiB, a unit that disagrees with the frame. No record is ever skipped
+// silently.
+//
+// Memory: read_coordinate_file keeps every record. CoordinateReader streams: constant memory plus
+// the duplicate-id check, which for a regular file keeps only a 64-bit hash per id (an open-
+// addressing table at most 70 % full: 11-23 bytes per point) and confirms a hash match exactly by
+// re-reading the file up to that line; for a stream or a FIFO it keeps the ids themselves.
 #pragma once
 
 #include <istream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -75,6 +110,38 @@
 
 namespace georient {
 
+/// Length units that a file or an option can state (coordinate_file.hpp file comment).
+enum class LengthUnit { kMillimetre, kCentimetre, kMetre, kFoot, kUsSurveyFoot };
+/// "mm", "cm", "m", "ft", "usft" (also metre/meter(s), foot/feet, us_ft, survey_ft);
+/// std::nullopt when unknown. Case-insensitive.
+std::optional<LengthUnit> length_unit_from_name(std::string_view name);
+/// "mm", "cm", "m", "ft", "usft".
+const char* length_unit_name(LengthUnit unit);
+/// Metres per unit: 0.001, 0.01, 1, 0.3048, 1200/3937.
+double metres_per(LengthUnit unit);
+
+/// How to read a coordinate file beyond what it says itself; all off by default.
+struct ReadOptions {
+  /// Column mapping for a file without a header ("PNEZD", "id,n,e,h,skip"); empty: a header
+  /// line, or exactly id c1 c2 c3.
+  std::string columns;
+  /// Header names read as ignored columns instead of an "unknown column name" error
+  /// (case-insensitive, blanks and '-' as '_').
+  std::vector<std::string> ignore_columns;
+  /// ',' is the decimal separator (else detected in ';'-delimited files). Not for ','-files.
+  bool decimal_comma = false;
+  /// Unit of the sigma columns whose name states none; std::nullopt: the coordinate unit.
+  std::optional<LengthUnit> sigma_unit;
+  /// Unit of a local frame's coordinates when known from elsewhere (a header unit must agree).
+  std::optional<LengthUnit> coordinate_unit;
+  /// Keep the text of descriptive columns in CoordinateRecord::descriptions.
+  bool keep_descriptions = false;
+};
+
+/// Checks a ReadOptions::columns value for `frame` without reading a file (for usage errors
+/// before any input is read). Throws georient::Error with the cause.
+void check_column_spec(const std::string& columns, const Frame& frame);
+
 /// One point of a coordinate file.
 struct CoordinateRecord {
   std::string id;          ///< point id, non-empty, valid UTF-8, unique in its file
@@ -82,6 +149,8 @@ struct CoordinateRecord {
   /// Covariance of coords (file comment: units and axis order); empty when the file has no sigmas.
   std::optional<Eigen::Matrix3d> covariance;
   int line = 0;  ///< 1-based line number in the file
+  /// Descriptive columns' text, in file order (ReadOptions::keep_descriptions only).
+  std::vector<std::string> descriptions;
 };
 
 /// Which standard deviations the file carries.
@@ -92,6 +161,18 @@ enum class SigmaLayout {
   kFull,       ///< s1 s2 s3 r12 r13 r23
 };
 
+/// What a file said about itself (known once its first record is read).
+struct CoordinateFormat {
+  bool has_header = false;
+  char delimiter = ' ';        ///< ',', ';', '\t', or ' ' for runs of blanks
+  bool decimal_comma = false;  ///< numbers use ',' as the decimal separator
+  SigmaLayout sigma_layout = SigmaLayout::kNone;
+  /// The coordinate unit when stated (header or ReadOptions), or implied by the frame (metres).
+  std::optional<LengthUnit> coordinate_unit;
+  /// Names of the descriptive columns (header text, or "description" for --columns D).
+  std::vector<std::string> description_names;
+};
+
 /// A parsed coordinate file.
 struct CoordinateFile {
   std::string path;  ///< path or display name, as used in error messages
@@ -100,6 +181,7 @@ struct CoordinateFile {
   bool has_header = false;
   char delimiter = ' ';  ///< ',', ';', '\t', or ' ' for runs of blanks
   SigmaLayout sigma_layout = SigmaLayout::kNone;
+  CoordinateFormat format;  ///< everything the file said about itself (repeats the above)
 
   /// The coordinates as a 3xN array, columns in record order.
   Eigen::Matrix3Xd coordinates() const;
@@ -111,11 +193,37 @@ struct CoordinateFile {
 inline constexpr std::size_t kMaxCoordinateLineBytes = 1 << 20;
 
 /// Reads a coordinate file. Throws georient::Error (see file comment).
-CoordinateFile read_coordinate_file(const std::string& path, const Frame& frame);
+CoordinateFile read_coordinate_file(const std::string& path, const Frame& frame,
+                                    const ReadOptions& options = {});
 
 /// Reads coordinates from a stream; `display_name` stands for the file name in messages.
 CoordinateFile read_coordinates(std::istream& in, const std::string& display_name,
-                                const Frame& frame);
+                                const Frame& frame, const ReadOptions& options = {});
+
+/// Reads a coordinate file record by record in constant memory (see "Memory" above), with every
+/// check of read_coordinate_file; at the end, the same "no data records" errors.
+class CoordinateReader {
+ public:
+  /// Opens `path`. Throws georient::Error when it cannot be opened.
+  CoordinateReader(const std::string& path, const Frame& frame, const ReadOptions& options = {});
+  /// Reads `in` (which must outlive the reader); ids are kept exactly for the duplicate check.
+  CoordinateReader(std::istream& in, const std::string& display_name, const Frame& frame,
+                   const ReadOptions& options = {});
+  ~CoordinateReader();
+  CoordinateReader(const CoordinateReader&) = delete;
+  CoordinateReader& operator=(const CoordinateReader&) = delete;
+
+  /// The next record into `record`; false at the end of the file. Throws georient::Error.
+  bool next(CoordinateRecord& record);
+  /// What the file said about itself so far (complete after the first record).
+  const CoordinateFormat& format() const;
+  const std::string& name() const;
+  const Frame& frame() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Points of two files paired by identical id (byte-wise, case-sensitive).
 struct Matched {
@@ -132,5 +240,11 @@ struct Matched {
 /// Pairs the records of `source` and `target` by id. Ids in only one file are listed, never
 /// dropped silently; the caller decides whether to report or fail. Never throws for data.
 Matched match_by_id(const CoordinateFile& source, const CoordinateFile& target);
+
+/// Ids of `a` that equal an id of `b` when ASCII case is ignored (the usual cause of "0 common
+/// points": gcp01 against GCP01). Pairs (id in a, id in b), in `a`'s order; each id of `b` is
+/// used once.
+std::vector<std::pair<std::string, std::string>> case_insensitive_pairs(
+    const std::vector<std::string>& a, const std::vector<std::string>& b);
 
 }  // namespace georient

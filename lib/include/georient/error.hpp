@@ -20,4 +20,11 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// A request that does not fit its input, e.g. a check point id that is not in both files: the
+/// data is fine, the request is wrong. The command line reports it as a usage error (exit 2).
+class RequestError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace georient

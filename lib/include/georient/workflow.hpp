@@ -80,6 +80,9 @@ struct SolveRequest {
   std::string control_path;
   Frame model_frame = Frame::local();
   Frame control_frame = Frame::local();
+  /// How to read each file (column mapping, decimal comma, sigma unit; coordinate_file.hpp).
+  ReadOptions model_read;
+  ReadOptions control_read;
   FitFrameChoice fit_frame = FitFrameChoice::kAuto;
   TransformKind kind = TransformKind::kSimilarity;
   /// The closed form; std::nullopt picks arun_svd for rigid/similarity and affine for affine.
@@ -87,7 +90,8 @@ struct SolveRequest {
   /// Scale estimator for a similarity (ignored otherwise).
   ScaleMode scale_mode = ScaleMode::kUmeyama;
   Weighting weighting = Weighting::kUnit;
-  /// Ids left out of the fit and reported as check points; each must be in both files.
+  /// Ids left out of the fit and reported as check points; each must be in both files (else
+  /// RequestError).
   std::vector<std::string> check_ids;
   SolveOptions solve_options;
   AdjustmentRequest adjustment;

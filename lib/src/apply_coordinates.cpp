@@ -1,0 +1,219 @@
+// georient: apply_to_coordinate_file and the frame hints; see apply_coordinates.hpp.
+#include "georient/apply_coordinates.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "georient/error.hpp"
+#include "georient/workflow.hpp"
+
+namespace georient {
+namespace {
+
+std::string column_names(const Frame& f) {
+  switch (f.kind) {
+    case FrameKind::kGeodetic:
+      return "id,lat,lon,h";
+    case FrameKind::kUtmUps:
+      return "id,e,n,h";
+    case FrameKind::kEnu:
+      return "id,e,n,u";
+    default:
+      return "id,x,y,z";
+  }
+}
+
+// A text field as the coordinate reader reads it back: quoted when it holds a delimiter, a quote,
+// a comment mark or edge blanks.
+void append_text(std::string& line, const std::string& text) {
+  const bool quote = text.empty() || text.find_first_of(",;\t\"#") != std::string::npos ||
+                     text.front() == ' ' || text.back() == ' ';
+  if (!quote) {
+    line += text;
+    return;
+  }
+  line += '"';
+  for (char c : text) {
+    if (c == '"') line += '"';
+    line += c;
+  }
+  line += '"';
+}
+
+// Shortest round trip (decimals < 0) or fixed decimals. A double's fixed form is at most 309
+// integer digits, so 400 bytes hold any value with up to kMaxOutputDecimals + 5 decimals.
+void append_number(std::string& line, double v, int decimals) {
+  char buf[400];
+  const std::to_chars_result r =
+      decimals < 0 ? std::to_chars(buf, buf + sizeof buf, v)
+                   : std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  if (r.ec != std::errc()) throw Error("cannot format the number " + std::to_string(v));
+  line.append(buf, r.ptr);
+}
+
+double wrap180(double deg) {
+  double d = std::fmod(deg + 180.0, 360.0);
+  if (d < 0) d += 360.0;
+  return d - 180.0;
+}
+
+}  // namespace
+
+UtmZoneCheck::UtmZoneCheck(const Frame& frame) : frame_(frame) {
+  if (frame.kind == FrameKind::kUtmUps && frame.zone > 0) {
+    central_meridian_ = -183.0 + 6.0 * frame.zone;
+  }
+}
+
+void UtmZoneCheck::add(const std::string& id, double lat, double lon) {
+  if (frame_.kind != FrameKind::kUtmUps || frame_.zone == 0) return;
+  const double d = std::abs(wrap180(lon - central_meridian_));
+  if (d > kUtmZoneTolerance) {
+    ++far_;
+    if (d > farthest_) {
+      farthest_ = d;
+      farthest_lon_ = lon;
+      farthest_id_ = id;
+    }
+  }
+  if (frame_.north ? lat < 0.0 : lat > 0.0) {
+    if (other_hemisphere_++ == 0) {
+      other_id_ = id;
+      other_lat_ = lat;
+    }
+  }
+}
+
+std::optional<std::string> UtmZoneCheck::warning(const std::string& what) const {
+  if (far_ == 0 && other_hemisphere_ == 0) return std::nullopt;
+  char buf[512];
+  std::string out;
+  const std::string frame = "UTM zone " + std::to_string(frame_.zone) + (frame_.north ? "N" : "S");
+  if (far_ > 0) {
+    const int right = static_cast<int>(std::floor((wrap180(farthest_lon_) + 180.0) / 6.0)) % 60 + 1;
+    std::snprintf(buf, sizeof buf,
+                  "points of %s lie up to %.2f deg from the central meridian of %s (%.0f deg), "
+                  "beyond the zone's +-3 deg (farthest: '%s' at longitude %.4f, which is in "
+                  "zone %d): is the zone right?",
+                  what.c_str(), farthest_, frame.c_str(), central_meridian_, farthest_id_.c_str(),
+                  farthest_lon_, right);
+    out = buf;
+  }
+  if (other_hemisphere_ > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "points of %s lie in the %s hemisphere, but the frame is %s (first: '%s' at "
+                  "latitude %.4f): is the hemisphere right?",
+                  what.c_str(), frame_.north ? "southern" : "northern", frame.c_str(),
+                  other_id_.c_str(), other_lat_);
+    out += (out.empty() ? "" : "; ") + std::string(buf);
+  }
+  return out;
+}
+
+bool looks_geodetic(const Eigen::Matrix3Xd& c) {
+  if (c.cols() < 3 || !c.allFinite()) return false;
+  const Eigen::Vector3d lo = c.rowwise().minCoeff(), hi = c.rowwise().maxCoeff();
+  const Eigen::Vector3d extent = hi - lo;
+  auto in = [&](int k, double a, double b) { return lo(k) >= a && hi(k) <= b; };
+  const bool ranges =
+      in(0, -180.0, 360.0) && in(1, -180.0, 360.0) && (in(0, -90.0, 90.0) || in(1, -90.0, 90.0));
+  const double horizontal = std::max(extent(0), extent(1));
+  return ranges && horizontal > 0.0 && horizontal < 1.0 && extent(2) > 10.0 * horizontal;
+}
+
+CoordinateApplyResult apply_to_coordinate_file(const TransformFile& transform,
+                                               const Frame& output_frame, const std::string& input,
+                                               std::ostream& out,
+                                               const CoordinateApplyOptions& options) {
+  if (options.decimals && (*options.decimals < 0 || *options.decimals > kMaxOutputDecimals)) {
+    throw Error("decimals must be in 0.." + std::to_string(kMaxOutputDecimals));
+  }
+  const Frame source_frame = parse_frame(transform.source_frame);
+  ReadOptions read = options.read;
+  read.keep_descriptions = true;
+  CoordinateReader reader(input, source_frame, read);
+  const std::size_t n = std::max<std::size_t>(1, options.chunk_points);
+  std::vector<CoordinateRecord> chunk(n);
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(n));
+  const bool angular = output_frame.kind == FrameKind::kGeodetic;
+  const int length_decimals = options.decimals ? *options.decimals : -1;
+  const int angle_decimals = options.decimals ? *options.decimals + 5 : -1;
+  const bool utm = output_frame.kind == FrameKind::kUtmUps && output_frame.zone > 0;
+  UtmZoneCheck zone(output_frame);
+  CoordinateApplyResult result;
+  bool header = false;
+  std::string text;
+  for (;;) {
+    std::size_t k = 0;
+    while (k < n && reader.next(chunk[k])) ++k;
+    if (!header) {  // the reader knows the descriptive columns after its first record
+      if (!options.comment.empty()) out << "# " << options.comment << '\n';
+      std::string names = column_names(output_frame);
+      for (const std::string& d : reader.format().description_names) {
+        names += ',';
+        append_text(names, d);
+      }
+      out << names << '\n';
+      header = true;
+    }
+    if (k == 0) break;
+    for (std::size_t i = 0; i < k; ++i) points.col(static_cast<Eigen::Index>(i)) = chunk[i].coords;
+    Eigen::Matrix3Xd mapped;
+    try {
+      mapped =
+          apply_transform(transform, output_frame, points.leftCols(static_cast<Eigen::Index>(k)));
+    } catch (const Error& e) {
+      // Name the point: map the chunk's points one by one until the failing one.
+      for (std::size_t i = 0; i < k; ++i) {
+        try {
+          apply_transform(transform, output_frame, points.col(static_cast<Eigen::Index>(i)));
+        } catch (const Error& one) {
+          throw Error(input + ":" + std::to_string(chunk[i].line) + ": point '" + chunk[i].id +
+                      "': " + one.what());
+        }
+      }
+      throw;
+    }
+    text.clear();
+    for (std::size_t i = 0; i < k; ++i) {
+      const auto c = mapped.col(static_cast<Eigen::Index>(i));
+      append_text(text, chunk[i].id);
+      for (int a = 0; a < 3; ++a) {
+        text += ',';
+        append_number(text, c(a), angular && a < 2 ? angle_decimals : length_decimals);
+      }
+      for (const std::string& d : chunk[i].descriptions) {
+        text += ',';
+        append_text(text, d);
+      }
+      text += '\n';
+    }
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (utm) {
+      // The zone check on the chunk's extreme eastings and northings (the geodetic conversion of
+      // every point would double the cost; the extremes are where a wrong zone shows).
+      Eigen::Index lo = 0, hi = 0, south = 0, north = 0;
+      mapped.row(0).minCoeff(&lo);
+      mapped.row(0).maxCoeff(&hi);
+      mapped.row(1).minCoeff(&south);
+      mapped.row(1).maxCoeff(&north);
+      for (Eigen::Index i : {lo, hi, south, north}) {
+        try {
+          const Eigen::Vector3d g = from_ecef(Frame::geodetic(output_frame.ellipsoid),
+                                              to_ecef(output_frame, mapped.col(i)));
+          zone.add(chunk[static_cast<std::size_t>(i)].id, g(0), g(1));
+        } catch (const Error&) {  // mapped above, so convertible; never stop a run for a hint
+        }
+      }
+    }
+    result.points += static_cast<std::int64_t>(k);
+    if (k < n) break;
+  }
+  if (const auto w = zone.warning("the output")) result.warnings.push_back(*w);
+  return result;
+}
+
+}  // namespace georient
