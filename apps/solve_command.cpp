@@ -88,9 +88,10 @@ std::vector<std::string> hints(const SolveReport& r) {
   if (!pairs.empty()) {
     out.push_back(std::to_string(r.points.size()) + " common point" +
                   (r.points.size() == 1 ? "" : "s") + "; " + std::to_string(pairs.size()) +
-                  " more id" + (pairs.size() == 1 ? " matches" : "s match") +
-                  " if case is ignored (model '" + pairs[0].first + "', control '" +
-                  pairs[0].second + "'): ids are compared exactly, fix the spelling in one file");
+                  (r.points.empty() ? "" : " more") + " id" +
+                  (pairs.size() == 1 ? " matches" : "s match") + " if case is ignored (model '" +
+                  pairs[0].first + "', control '" + pairs[0].second +
+                  "'): ids are compared exactly, fix the spelling in one file");
   }
   Eigen::Matrix3Xd control(3, static_cast<Eigen::Index>(r.points.size()));
   Eigen::Matrix3Xd model(3, control.cols());

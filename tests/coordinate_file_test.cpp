@@ -565,9 +565,12 @@ TEST(CoordinateFileTest, DecimalCommaDetectedInSemicolonFilesOrForced) {
   EXPECT_EQ(g.records[0].coords(2), 400.5);
   EXPECT_EQ(read_error_with("A 1.5 2 3\n", o),
             "pts.csv:1: column 2 (\"1.5\"): decimal point in a file read with --decimal-comma");
-  EXPECT_EQ(read_error_with("A,1,2,3\n", o),
-            "pts.csv:1: --decimal-comma, but the fields seem to be separated by ','; decimal "
-            "commas need ';', tab or blanks between the fields");
+  // A ','-delimited file cannot have decimal commas: with the option it is read as it is (solve's
+  // other file), and a decimal comma there fails the column count.
+  const CoordinateFile c = read_with("A,1.5,2,3\nB, 4, 5, 6\n", o);
+  EXPECT_EQ(c.delimiter, ',');
+  expect_coords(c.records[1], "B", 4, 5, 6, 2);
+  EXPECT_FALSE(c.format.decimal_comma);
 }
 
 TEST(CoordinateFileTest, StreamingReaderHashesIdsAndConfirmsDuplicatesExactly) {

@@ -82,9 +82,12 @@ const char* const kCommaFileHint =
 
 // Chooses the delimiter from the first content line: ';' over ',' over tab over blanks, looking
 // only outside quoted fields (a '"' opens a quote only at the start of a field). With decimal
-// commas a ',' is never the delimiter.
+// commas (--decimal-comma) blanks come before ',': a blank between two non-blank characters
+// other than ',' separates fields ("P1 1,5 2,5 3,5"), while "P1, 1, 2, 3" stays ','-delimited.
 char detect_delimiter(const std::string& line, bool comma_is_decimal) {
   bool semicolon = false, comma = false, tab = false, in_quote = false, field_start = true;
+  bool separating_blank = false;
+  char before_blank = 0;  // the last non-blank character before the current run of blanks
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (in_quote) {
@@ -105,9 +108,18 @@ char detect_delimiter(const std::string& line, bool comma_is_decimal) {
     semicolon |= c == ';';
     comma |= c == ',';
     tab |= c == '\t';
+    if (!is_blank(c)) {
+      if (i > 0 && is_blank(line[i - 1]) && before_blank != 0 && before_blank != ',' && c != ',') {
+        separating_blank = true;
+      }
+      before_blank = c;
+    }
     field_start = c == ',' || c == ';' || is_blank(c);
   }
-  return semicolon ? ';' : (comma && !comma_is_decimal) ? ',' : tab ? '\t' : ' ';
+  if (comma_is_decimal && comma && !semicolon && (tab || separating_blank)) {
+    return tab ? '\t' : ' ';
+  }
+  return semicolon ? ';' : comma ? ',' : tab ? '\t' : ' ';
 }
 
 // Splits one line (comment included, line end removed) into fields with delimiter `delim`
@@ -172,7 +184,9 @@ std::vector<Field> tokenize(const std::string& line, char delim, int detected_li
                          (c == ',' && delim != ',' && delim != ';' && !comma_is_decimal) ||
                          (c == '\t' && !ws && delim != '\t');
       if (other) {
-        const bool decimal = c == ',' && is_decimal_comma_number(f.text);
+        // A tab or blank file with decimal commas is detected as ','-delimited: say so.
+        const bool decimal =
+            (c == ',' && is_decimal_comma_number(f.text)) || (c == '\t' && delim == ',');
         throw LineError{"mixed delimiters: " + delimiter_name(c) + " in " + quote_field(f) +
                         mixed_suffix +
                         (decimal ? " (decimal comma? --decimal-comma reads them)" : "")};
@@ -646,6 +660,14 @@ Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const 
                              names.coord[2][0] + ", sigma, s" + names.letters[0][0] + ", s" +
                              names.letters[1][0] + ", s" + names.letters[2][0] + ", r" +
                              names.letters[0][0] + names.letters[1][0] + ", code, ...";
+      const std::set<std::string> geodetic_names = {"lat",       "latitude", "lon",   "long",
+                                                    "longitude", "phi",      "lambda"};
+      if (frame.kind == FrameKind::kLocal && geodetic_names.count(name.base)) {
+        throw err(i,
+                  "a latitude or longitude column, but the file is read in a local frame: it "
+                  "looks like geodetic: use --control-frame geodetic (or --model-frame "
+                  "geodetic)");
+      }
       throw err(i,
                 "unknown column name for a " + frame_kind_name(frame) + " frame (expected " +
                     expected + ")" +
@@ -1174,23 +1196,19 @@ bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
         first_content_line = line_no;
         first_line = true;
         ns.delimiter = format.delimiter;
-        ns.comma_allowed = options.decimal_comma || format.delimiter == ';';
-        if (options.decimal_comma) {
+        // --decimal-comma cannot apply to a ','-delimited file (solve's other file, often):
+        // it is read with decimal points, and a split decimal comma there fails the column count.
+        ns.comma_allowed =
+            (options.decimal_comma && format.delimiter != ',') || format.delimiter == ';';
+        if (options.decimal_comma && format.delimiter != ',') {
           ns.forced = true;
           ns.separator = NumberStyle::kComma;
           ns.separator_line = 0;
         }
       }
       const bool ws = format.delimiter == ' ';
-      std::vector<Field> fields =
-          tokenize(line, format.delimiter, first_content_line, options.decimal_comma);
+      std::vector<Field> fields = tokenize(line, format.delimiter, first_content_line, ns.forced);
       if (fields.empty()) continue;
-      if (first_line && options.decimal_comma && fields.size() < 4 &&
-          line.find(',') != std::string::npos) {
-        throw LineError{
-            "--decimal-comma, but the fields seem to be separated by ','; decimal "
-            "commas need ';', tab or blanks between the fields"};
-      }
       if (first_line && spec_layout) {
         // A header line in a file read with --columns: its coordinate fields are no numbers.
         bool header = true;

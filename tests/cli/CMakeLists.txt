@@ -190,7 +190,7 @@ cli_bad_solve(all_identical ${_m} ${_bad}/all_identical.csv 3
 cli_bad_solve(collinear ${_m} ${_bad}/collinear.csv 3
   [=[cannot determine the transform: collinear: target points are collinear]=])
 cli_bad_solve(check_leaves_too_few ${_m} ${_c} 3 [=[too_few_points: 2 points]=] --check P1,P2,P3,P4)
-cli_bad_solve(check_id_in_one_file ${_m} ${_bad}/ids_only_in_one.csv 1
+cli_bad_solve(check_id_in_one_file ${_m} ${_bad}/ids_only_in_one.csv 2
   [=[check point 'X1' is not in both files \(.*model\.csv: missing, .*ids_only_in_one\.csv: present\)]=]
   --check X1)
 
@@ -309,3 +309,4 @@ foreach(sig TERM INT)
   set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
+include(survey_files.cmake)
