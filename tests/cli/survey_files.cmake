@@ -132,3 +132,11 @@ cli_case(survey.apply_decimals_geodetic REQUIRES cli_sample_geodetic ARGS --exit
   -- ${_bin} apply ${_tg} ${_sample}/model.csv ${_sf}.dec_geo.csv --to geodetic --decimals 2)
 cli_case(survey.apply_decimals_range ARGS --exit 2 --stderr "--decimals"
   -- ${_bin} apply ${_tl} ${_m} ${_sf}.dec.csv --decimals 13)
+
+# The man pages list every option of their subcommand's --help.
+foreach(sub solve apply batch icp)
+  add_test(NAME cli.man_options.${sub}
+    COMMAND ${GEORIENT_BASH} ${_src}/man_options.sh ${_bin} ${sub}
+    ${PROJECT_SOURCE_DIR}/docs/man/georient-${sub}.1)
+  set_tests_properties(cli.man_options.${sub} PROPERTIES LABELS cli TIMEOUT 30)
+endforeach()
