@@ -2,6 +2,8 @@
 //
 // Input layout: byte 0 selects the frame (value % 6; the seeds use the digits '0'..'5'):
 //   0 local, 1 ecef, 2 geodetic, 3 utm:32N, 4 ups:S, 5 enu:47,8,400
+// and the read options ((value / 6) % 4): 0 none, 1 --decimal-comma, 2 --columns PNEZD with the
+// descriptions kept, 3 --columns "id,x,y,z,sigma [mm]" with metres as the coordinate unit.
 // The remaining bytes are the file. On success the accessors and match_by_id run on the result,
 // and the reader's documented guarantees are checked: ids non-empty and unique, line numbers
 // increasing, coordinates and covariances finite, geodetic latitudes in [-90, 90].
@@ -33,6 +35,26 @@ georient::Frame frame_for(std::uint8_t selector) {
   }
 }
 
+georient::ReadOptions options_for(std::uint8_t selector) {
+  georient::ReadOptions o;
+  switch ((selector / 6) % 4) {
+    case 1:
+      o.decimal_comma = true;
+      break;
+    case 2:
+      o.columns = "PNEZD";
+      o.keep_descriptions = true;
+      break;
+    case 3:
+      o.columns = "id,x,y,z,sigma [mm]";
+      o.coordinate_unit = georient::LengthUnit::kMetre;
+      break;
+    default:
+      break;
+  }
+  return o;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -41,7 +63,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const georient::Frame frame = frame_for(data[0]);
   std::istringstream in(std::string(reinterpret_cast<const char*>(data) + 1, size - 1));
   try {
-    const georient::CoordinateFile file = georient::read_coordinates(in, "fuzz.csv", frame);
+    const georient::CoordinateFile file =
+        georient::read_coordinates(in, "fuzz.csv", frame, options_for(data[0]));
     fuzz_invariant(!file.records.empty(), "a file without records was accepted");
     std::set<std::string> ids;
     int previous_line = 0;

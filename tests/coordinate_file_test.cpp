@@ -486,6 +486,16 @@ TEST(CoordinateFileTest, HeaderAliasesUnitsAndDescriptiveColumns) {
   expect_coords(lat.records[0], "A", 47.1, 8.5, 400, 2);
 }
 
+TEST(CoordinateFileTest, LatLonHeaderInALocalFrameSaysGeodetic) {
+  EXPECT_EQ(
+      read_error("id,lat,lon,h\nA,47.1,8.5,400\n"),
+      "pts.csv:1: column 2 (\"lat\"): a latitude or longitude column, but the file is read in "
+      "a local frame: it looks like geodetic: use --control-frame geodetic (or --model-frame "
+      "geodetic)");
+  EXPECT_THAT(read_error("id,x,Longitude [deg],h\nA,47.1,8.5,400\n"),
+              HasSubstr("column 3 (\"Longitude [deg]\"): a latitude or longitude column"));
+}
+
 TEST(CoordinateFileTest, UnknownColumnsAreErrorsUnlessIgnored) {
   const std::string text = "id,x,y,z,omega,phi,kappa\nIMG1,10,20,30,1.5,-0.3,91.2\n";
   EXPECT_THAT(read_error(text),

@@ -125,7 +125,7 @@ char detect_delimiter(const std::string& line, bool comma_is_decimal) {
 // Splits one line (comment included, line end removed) into fields with delimiter `delim`
 // (' ' = runs of blanks). Returns no fields for a blank or comment-only line.
 std::vector<Field> tokenize(const std::string& line, char delim, int detected_line,
-                            bool comma_is_decimal) {
+                            bool comma_is_decimal, bool tab_hint) {
   const bool ws = delim == ' ';
   auto pad = [&](char c) { return ws ? is_blank(c) : (is_blank(c) && c != delim); };
   auto is_delim = [&](char c) { return ws ? is_blank(c) : c == delim; };
@@ -186,7 +186,7 @@ std::vector<Field> tokenize(const std::string& line, char delim, int detected_li
       if (other) {
         // A tab or blank file with decimal commas is detected as ','-delimited: say so.
         const bool decimal =
-            (c == ',' && is_decimal_comma_number(f.text)) || (c == '\t' && delim == ',');
+            (c == ',' && is_decimal_comma_number(f.text)) || (c == '\t' && tab_hint);
         throw LineError{"mixed delimiters: " + delimiter_name(c) + " in " + quote_field(f) +
                         mixed_suffix +
                         (decimal ? " (decimal comma? --decimal-comma reads them)" : "")};
@@ -1207,7 +1207,10 @@ bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
         }
       }
       const bool ws = format.delimiter == ' ';
-      std::vector<Field> fields = tokenize(line, format.delimiter, first_content_line, ns.forced);
+      // A tab on the line where ',' was detected: a tab file with decimal commas, most likely.
+      const bool tab_hint = line_no == first_content_line && format.delimiter == ',';
+      std::vector<Field> fields =
+          tokenize(line, format.delimiter, first_content_line, ns.forced, tab_hint);
       if (fields.empty()) continue;
       if (first_line && spec_layout) {
         // A header line in a file read with --columns: its coordinate fields are no numbers.
