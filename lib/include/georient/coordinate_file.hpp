@@ -3,7 +3,8 @@
 // Format: delimited text, one point per line.
 //   - Delimiter: ',', ';', tab or whitespace, detected once per file from the first non-comment
 //     line (header or data): ';' if that line has one outside quotes, else ',', else tab, else
-//     runs of blanks. A later line using another delimiter (a ';' or a tab inside a field of a
+//     runs of blanks (with ReadOptions::decimal_comma: ';', then tab or blanks between fields,
+//     then ','). A later line using another delimiter (a ';' or a tab inside a field of a
 //     ','-file, a ',' or ';' in a tab- or whitespace-file, or a line without the file's delimiter)
 //     is an error naming the line. Blanks around fields are ignored.
 //   - '#' starts a comment (whole-line or trailing) outside quoted fields; blank lines are skipped;
@@ -18,8 +19,10 @@
 //     export them ("PNEZD", "PENZ", "PNEZ"), or comma-separated names from the header vocabulary
 //     below plus `skip` ("id,n,e,h,skip", "id,x,y,z,sigma [mm]"). N and E are the frame's
 //     northing and easting (local: y and x; geodetic: lat and lon); an ecef frame takes names only.
-//     A trailing D/description column may be empty, missing, or contain blanks (it takes the rest
-//     of a whitespace-delimited line). With columns given, a header line is an error.
+//     With columns given, a header line is an error.
+//   - A last column that is a description or `skip` (from a header or from columns) may be
+//     missing on a line, as total stations write them; a last description column of a
+//     whitespace-delimited file takes the rest of the line ("TREE OAK").
 //   - An optional header line names the columns. It is recognised when none of the first line's
 //     fields 2..4 reads as a number (or, in a geodetic frame, as an angle). Names are matched
 //     case-insensitively, in any order, blanks and '-' read as '_' (`Feature Code` =
