@@ -119,6 +119,10 @@ cli_case(survey.apply_report REQUIRES cli_sample_geodetic ARGS --exit 1 --no-fil
 cli_bad_apply(apply_far_point ${_tl} ${_bad}/apply_far_point.csv 1
   [=[apply_far_point\.csv:3: point 'FAR': the transform maps a point outside the range of a double]=])
 
+# The streamed reader keeps every check: a duplicate id (kept as a hash, confirmed by re-reading).
+cli_bad_apply(apply_duplicate_id ${_tl} ${_bad}/duplicate_id.csv 1
+  [=[duplicate_id\.csv:5: duplicate point id "P2" \(first on line 3\)]=])
+
 # ASCII outputs: exact shortest round trip by default (1e200 is not cut), --decimals on request.
 cli_case(survey.apply_round_trip ARGS --exit 0
   --file-regex ${_sf}.huge.csv [=[^H1,2e\+200,-2e\+200,2e\+200$]=]
