@@ -309,4 +309,6 @@ foreach(sig TERM INT)
   set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
-include(survey_files.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/icp.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/snooping.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/survey_files.cmake)
