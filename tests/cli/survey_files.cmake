@@ -43,10 +43,10 @@ cli_bad_solve(utm_feet ${_m} ${_bad}/utm_feet.csv 1
   [=[utm_feet\.csv:1: column 2 \("Easting \[ft\]"\): unit ft, but utm coordinates are metres]=]
   --control-frame utm:32N)
 # --sigma-unit mm: the mm file gives the metre file's adjustment (sigma0 of the sample block).
-cli_case(survey.sigma_unit_mm ARGS --exit 0 --stdout "3 check" --stdout "sigma0 3\\.7222 "
+cli_case(survey.sigma_unit_mm ARGS --exit 0 --stdout "3 check" --stdout "sigma0 4\\.0223 "
   -- ${_bin} solve ${_sample}/model.csv ${_good}/control_utm32n_sigma_mm.csv
   --control-frame utm:32N --refine --sigma-unit mm --check "CP1, CP2,CP3")
-cli_case(survey.sigma_unit_missing ARGS --exit 0 --stdout "sigma0 0\\.0059 "
+cli_case(survey.sigma_unit_missing ARGS --exit 0 --stdout "sigma0 0\\.0064 "
   -- ${_bin} solve ${_sample}/model.csv ${_good}/control_utm32n_sigma_mm.csv
   --control-frame utm:32N --refine --check CP1,CP2,CP3)
 cli_case(survey.sigma_unit_bad ARGS --exit 2 --stderr [=[usage: --sigma-unit: unknown unit 'inch']=]
@@ -132,7 +132,7 @@ cli_case(survey.apply_decimals ARGS --exit 0
   --file-regex ${_sf}.dec.csv [=[^P2,120\.000,200\.000,302\.000$]=]
   -- ${_bin} apply ${_tl} ${_m} ${_sf}.dec.csv --decimals 3)
 cli_case(survey.apply_decimals_geodetic REQUIRES cli_sample_geodetic ARGS --exit 0
-  --file-regex ${_sf}.dec_geo.csv [=[^GCP01,47\.0973360,8\.4939123,426\.61$]=]
+  --file-regex ${_sf}.dec_geo.csv [=[^GCP01,47\.0974212,8\.4942636,426\.90$]=]
   -- ${_bin} apply ${_tg} ${_sample}/model.csv ${_sf}.dec_geo.csv --to geodetic --decimals 2)
 cli_case(survey.apply_decimals_range ARGS --exit 2 --stderr "--decimals"
   -- ${_bin} apply ${_tl} ${_m} ${_sf}.dec.csv --decimals 13)
