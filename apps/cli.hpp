@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "georient/coordinate_file.hpp"
 #include "georient/geodesy.hpp"
 
 namespace georient::cli {
@@ -40,8 +41,6 @@ Frame frame_option(const std::string& spec, const char* option);
 /// with POSIX shell quoting (an argument with anything but [A-Za-z0-9_./,:=+@%-] goes in '...').
 void remember_command_line(int argc, const char* const* argv);
 std::string quoted_command_line();
-/// Ids from repeated and comma-separated arguments, empty ones dropped.
-std::vector<std::string> split_ids(const std::vector<std::string>& args);
 
 /// A file named on the command line: what it is for the messages ("--json", "the control
 /// input") and its path ("" = not given, skipped; "-" = standard output for an output).
@@ -57,5 +56,23 @@ struct NamedPath {
 /// "-" given twice. `stdout_ok` false refuses "-" (a subcommand that cannot write it).
 void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs,
                    bool stdout_ok = true);
+/// Ids from repeated and comma-separated arguments, blanks around each trimmed ("CP1, CP2"),
+/// empty ones dropped.
+std::vector<std::string> split_ids(const std::vector<std::string>& args);
+
+/// How to read coordinate files (coordinate_file.hpp ReadOptions), as options.
+struct ReadArgs {
+  std::string columns, sigma_unit;
+  std::vector<std::string> ignore_columns;
+  bool decimal_comma = false;
+};
+/// Adds --columns, --ignore-columns, --decimal-comma (and --sigma-unit when `with_sigma_unit`)
+/// to `app`. `columns_option` names the --columns option ("--columns", "--control-columns").
+void add_read_options(CLI::App& app, ReadArgs& args, const std::string& columns_option,
+                      bool with_sigma_unit = false);
+/// The ReadOptions for one file; `columns` is that file's --columns value (or empty to take
+/// args.columns). Throws UsageError for a bad column list or unit, before any file is read.
+ReadOptions read_options(const ReadArgs& args, const Frame& frame, const std::string& columns,
+                         const char* columns_option = "--columns");
 
 }  // namespace georient::cli

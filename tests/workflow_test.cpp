@@ -237,9 +237,12 @@ TEST(Workflow, UnitsAreNamedAndParsed) {
   EXPECT_EQ(length_unit_from_name("ft"), LengthUnit::kFoot);
   EXPECT_EQ(length_unit_from_name("m"), LengthUnit::kMetre);
   EXPECT_FALSE(length_unit_from_name("units").has_value());  // "unknown" is not a choice
-  EXPECT_FALSE(length_unit_from_name("M").has_value());
+  EXPECT_EQ(length_unit_from_name("M"), LengthUnit::kMetre);  // case-insensitive, as in headers
+  EXPECT_FALSE(length_unit_from_name("yd").has_value());
   EXPECT_STREQ(length_unit_name(LengthUnit::kUnknown), "units");
-  for (LengthUnit u : {LengthUnit::kMetre, LengthUnit::kFoot, LengthUnit::kUsSurveyFoot}) {
+  EXPECT_THROW(metres_per(LengthUnit::kUnknown), Error);  // never a conversion factor
+  for (LengthUnit u : {LengthUnit::kMillimetre, LengthUnit::kCentimetre, LengthUnit::kMetre,
+                       LengthUnit::kFoot, LengthUnit::kUsSurveyFoot}) {
     EXPECT_EQ(length_unit_from_name(length_unit_name(u)), u);
   }
 }

@@ -152,6 +152,10 @@ std::string frame_words(const Frame& f, LengthUnit unit) {
       return "local Cartesian x, y, z, not Earth-tied, in international feet";
     case LengthUnit::kUsSurveyFoot:
       return "local Cartesian x, y, z, not Earth-tied, in US survey feet";
+    case LengthUnit::kMillimetre:
+      return "local Cartesian x, y, z, not Earth-tied, in millimetres";
+    case LengthUnit::kCentimetre:
+      return "local Cartesian x, y, z, not Earth-tied, in centimetres";
     case LengthUnit::kUnknown:
       break;
   }

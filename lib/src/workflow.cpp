@@ -86,27 +86,6 @@ std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name) 
   return std::nullopt;
 }
 
-const char* length_unit_name(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::kUnknown:
-      return "units";
-    case LengthUnit::kMetre:
-      return "m";
-    case LengthUnit::kFoot:
-      return "ft";
-    case LengthUnit::kUsSurveyFoot:
-      return "usft";
-  }
-  return "units";
-}
-
-std::optional<LengthUnit> length_unit_from_name(std::string_view name) {
-  for (LengthUnit u : {LengthUnit::kMetre, LengthUnit::kFoot, LengthUnit::kUsSurveyFoot}) {
-    if (name == length_unit_name(u)) return u;
-  }
-  return std::nullopt;
-}
-
 int SolveReport::fitted_count() const {
   return static_cast<int>(std::count_if(points.begin(), points.end(), [](const PointResidual& p) {
     return !p.check && !p.rejected;
@@ -315,16 +294,18 @@ SolveReport run_solve(const SolveRequest& req) {
   // before the fit, so a million-point job does not hold every point twice (issue 13 item 7).
   std::set<std::string> checks;
   Matched matched = [&] {
-    const CoordinateFile model = read_coordinate_file(req.model_path, req.model_frame);
-    const CoordinateFile control = read_coordinate_file(req.control_path, req.control_frame);
+    const CoordinateFile model =
+        read_coordinate_file(req.model_path, req.model_frame, req.model_read);
+    const CoordinateFile control =
+        read_coordinate_file(req.control_path, req.control_frame, req.control_read);
     Matched m = match_by_id(model, control);
     // Check points: each must be a common id.
     for (const std::string& id : req.check_ids) {
       if (std::find(m.ids.begin(), m.ids.end(), id) == m.ids.end()) {
         const bool in_model = model.find(id) != nullptr, in_control = control.find(id) != nullptr;
-        throw Error("check point '" + id + "' is not in both files (" + req.model_path + ": " +
-                    (in_model ? "present" : "missing") + ", " + req.control_path + ": " +
-                    (in_control ? "present" : "missing") + ")");
+        throw RequestError("check point '" + id + "' is not in both files (" + req.model_path +
+                           ": " + (in_model ? "present" : "missing") + ", " + req.control_path +
+                           ": " + (in_control ? "present" : "missing") + ")");
       }
       checks.insert(id);
     }

@@ -190,7 +190,7 @@ cli_bad_solve(all_identical ${_m} ${_bad}/all_identical.csv 3
 cli_bad_solve(collinear ${_m} ${_bad}/collinear.csv 3
   [=[cannot determine the transform: collinear: target points are collinear]=])
 cli_bad_solve(check_leaves_too_few ${_m} ${_c} 3 [=[too_few_points: 2 points]=] --check P1,P2,P3,P4)
-cli_bad_solve(check_id_in_one_file ${_m} ${_bad}/ids_only_in_one.csv 1
+cli_bad_solve(check_id_in_one_file ${_m} ${_bad}/ids_only_in_one.csv 2
   [=[check point 'X1' is not in both files \(.*model\.csv: missing, .*ids_only_in_one\.csv: present\)]=]
   --check X1)
 
@@ -312,3 +312,4 @@ include(${CMAKE_CURRENT_LIST_DIR}/snooping.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/report.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/apply_formats.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/outputs.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/survey_files.cmake)

@@ -30,7 +30,7 @@ cli_case(report.units_usft
   --file-regex ${_rep}_usft.svg ">x \\(usft\\)</text>"
   -- ${_bin} solve ${_good}/model.csv ${_good}/control.csv --units usft --json ${_rep}_usft.json
   --report ${_rep}_usft.html --plot ${_rep}_usft.svg)
-cli_case(report.units_bad ARGS --exit 2 --stderr "--units: unknown unit 'yd' \\(m, ft, usft\\)"
+cli_case(report.units_bad ARGS --exit 2 --stderr "--units: unknown unit 'yd' \\(m, ft, usft, mm, cm\\)"
   --no-file ${_rep}_bad.json
   -- ${_bin} solve ${_good}/model.csv ${_good}/control.csv --units yd --json ${_rep}_bad.json)
 cli_case(report.units_earth_tied ARGS --exit 2 --stderr "--units ft: the control frame 'geodetic' is Earth-tied"

@@ -51,19 +51,7 @@ enum class FitFrameChoice {
 const char* fit_frame_choice_name(FitFrameChoice choice);
 std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name);
 
-/// The length unit of a frame's coordinates. Earth-tied frames (geodetic heights, ECEF, UTM/UPS,
-/// ENU) are in metres; a local frame's unit is whatever its file was measured in, unknown unless
-/// the user says (`solve --units`). Reports print "m", "ft", "usft", or "units" when unknown.
-enum class LengthUnit {
-  kUnknown,       ///< a local frame whose unit nobody stated: reports say "units"
-  kMetre,         ///< m
-  kFoot,          ///< international foot, 0.3048 m exactly
-  kUsSurveyFoot,  ///< US survey foot, 1200/3937 m
-};
-
-/// "units", "m", "ft", "usft"; and the inverse for "m", "ft", "usft" (std::nullopt otherwise).
-const char* length_unit_name(LengthUnit unit);
-std::optional<LengthUnit> length_unit_from_name(std::string_view name);
+// Length units (LengthUnit, length_unit_name, length_unit_from_name) are coordinate_file.hpp's.
 
 /// How control points are weighted in the closed form.
 enum class Weighting {
@@ -95,6 +83,9 @@ struct SolveRequest {
   std::string control_path;
   Frame model_frame = Frame::local();
   Frame control_frame = Frame::local();
+  /// How to read each file (column mapping, decimal comma, sigma unit; coordinate_file.hpp).
+  ReadOptions model_read;
+  ReadOptions control_read;
   FitFrameChoice fit_frame = FitFrameChoice::kAuto;
   TransformKind kind = TransformKind::kSimilarity;
   /// The closed form; std::nullopt picks arun_svd for rigid/similarity and affine for affine.
@@ -102,7 +93,8 @@ struct SolveRequest {
   /// Scale estimator for a similarity (ignored otherwise).
   ScaleMode scale_mode = ScaleMode::kUmeyama;
   Weighting weighting = Weighting::kUnit;
-  /// Ids left out of the fit and reported as check points; each must be in both files.
+  /// Ids left out of the fit and reported as check points; each must be in both files (else
+  /// RequestError).
   std::vector<std::string> check_ids;
   SolveOptions solve_options;
   AdjustmentRequest adjustment;
