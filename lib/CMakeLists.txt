@@ -28,8 +28,8 @@ configure_file(include/georient/version.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/georient/version.hpp @ONLY)
 
 georient_module(georient_core
-  SOURCES src/transform.cpp src/moments.cpp src/closed_form.cpp src/closed_form_lorusso.cpp
-    src/closed_form_makovetskii.cpp
+  SOURCES src/transform.cpp src/moments.cpp src/moments_kernels.cpp src/closed_form.cpp
+    src/closed_form_lorusso.cpp src/closed_form_makovetskii.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 target_include_directories(georient_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)

@@ -2,6 +2,7 @@
 // offsets, weights, and the caller-error checks.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <string>
@@ -73,7 +74,8 @@ TEST(Moments, MatchesTwoPassReferenceAtEcefMagnitude) {
   }
 }
 
-// The unit-weight loops (moments.hpp, detail::MomentsKernel) available here.
+// The vector loops of the unit-weight pass (moments.hpp, detail::MomentsKernel) available here
+// (kScalar, the reference loop, is not blocked and is checked against them below).
 std::vector<detail::MomentsKernel> kernels() {
   std::vector<detail::MomentsKernel> k = {detail::MomentsKernel::kPortable};
   for (detail::MomentsKernel kernel :
@@ -115,6 +117,97 @@ TEST(Moments, EveryKernelMatchesReferenceAtAnyCountAndStride) {
       EXPECT_EQ(strided.cross_covariance, same_loop.cross_covariance) << name << " " << n;
       EXPECT_EQ(strided.source_scatter, same_loop.source_scatter) << name << " " << n;
     }
+  }
+}
+
+// The 27 raw sums of a pass (sum x, sum y, sum y x^T, sum x x^T, sum y y^T of the shifted
+// points) and, for each, the sum of its terms' moduli, in long double from the same shifted
+// doubles x = p - p_ref, y = q - q_ref that every loop forms.
+struct RawSums {
+  Eigen::Matrix<long double, 3, 1> abs_sx, abs_sy;
+  Eigen::Matrix<long double, 3, 3> abs_cross, abs_sp, abs_sq;
+};
+template <typename P, typename Q>
+RawSums moduli_of_terms(const P& p, const Q& q) {
+  RawSums r;
+  r.abs_sx.setZero(), r.abs_sy.setZero(), r.abs_cross.setZero(), r.abs_sp.setZero();
+  r.abs_sq.setZero();
+  for (Eigen::Index k = 0; k < p.cols(); ++k) {
+    const Eigen::Vector3d x = p.col(k) - p.col(0), y = q.col(k) - q.col(0);
+    const Eigen::Matrix<long double, 3, 1> ax = x.cwiseAbs().cast<long double>(),
+                                           ay = y.cwiseAbs().cast<long double>();
+    r.abs_sx += ax, r.abs_sy += ay;
+    r.abs_cross += ay * ax.transpose(), r.abs_sp += ax * ax.transpose();
+    r.abs_sq += ay * ay.transpose();
+  }
+  return r;
+}
+
+// Each loop differs from the scalar reference loop only in the order of its roundings. Any order
+// of n - 1 additions of n terms errs by at most gamma_{n-1} times the sum of the terms' moduli,
+// gamma_k = k u / (1 - k u), u = 2^-53 (Higham, Accuracy and Stability of Numerical Algorithms,
+// §4.2); a rounded product adds one more u (the FMA loops do not round theirs). So two loops
+// differ by at most 2 gamma_n times that sum, per sum: the tolerance here, element by element.
+// A point missed or counted twice would exceed it by about 1e10 at every count below.
+TEST(Moments, EveryKernelMatchesTheScalarReferenceWithinTheSummationBound) {
+  // Around the AVX-512 step (8), the switch to it (96), the 256-point blocks, the AVX-512 blocks
+  // (2048), the 256-block running sums (65536) and those of the AVX-512 loop (524288).
+  const std::vector<Eigen::Index> counts = {
+      1, 2, 3, 7, 8, 9, 95, 96, 97, 255, 256, 257, 2047, 2048, 2049, 65535, 65536, 65537, 524289};
+  const std::uint64_t seed = 20261215;
+  std::mt19937_64 rng(seed);
+  for (Eigen::Index n : counts) {
+    // Survey-sized offsets, so the shift matters; stride 3 and a record of 4 (strided loads).
+    Eigen::Matrix<double, 4, Eigen::Dynamic> records(4, n);
+    records.topRows(3) = random_points(rng, n, 50.0, Eigen::Vector3d(6.4e6, 0, 0));
+    records.row(3).setConstant(1e300);  // never read as a coordinate
+    const Eigen::Matrix3Xd p = records.topRows(3);
+    const Eigen::Matrix3Xd q = random_points(rng, n, 30.0, Eigen::Vector3d(0, 4.4e6, 1e6));
+    Eigen::Map<const Eigen::Matrix3Xd, 0, Eigen::OuterStride<>> p_strided(records.data(), 3, n,
+                                                                          Eigen::OuterStride<>(4));
+    const PointMoments ref = detail::compute_moments(p, q, detail::MomentsKernel::kScalar);
+    const RawSums moduli = moduli_of_terms(p, q);
+    const long double u = std::numeric_limits<double>::epsilon() / 2.0L;
+    const long double gamma = static_cast<long double>(n) * u / (1.0L - n * u);
+    const auto within = [&](const auto& got, const auto& want, const auto& abs_terms) {
+      const Eigen::ArrayXXd bound = (2.0L * gamma * abs_terms.array()).template cast<double>();
+      const Eigen::ArrayXXd err = (got - want).array().abs();
+      return (err <= bound).all();  // false on NaN
+    };
+    for (detail::MomentsKernel kernel : kernels()) {
+      for (bool strided : {false, true}) {
+        SCOPED_TRACE(std::string(detail::moments_kernel_name(kernel)) +
+                     " n = " + std::to_string(n) + (strided ? " stride 4" : " stride 3") +
+                     " seed " + std::to_string(seed));
+        const PointMoments m = strided ? detail::compute_moments(p_strided, q, kernel)
+                                       : detail::compute_moments(p, q, kernel);
+        EXPECT_EQ(m.num_points, n);
+        EXPECT_EQ(m.weight_sum, ref.weight_sum);
+        EXPECT_TRUE(m.finite);
+        EXPECT_EQ(m.source_reference, ref.source_reference);
+        EXPECT_EQ(m.target_reference, ref.target_reference);
+        EXPECT_TRUE(within(m.shifted_source_sum, ref.shifted_source_sum, moduli.abs_sx));
+        EXPECT_TRUE(within(m.shifted_target_sum, ref.shifted_target_sum, moduli.abs_sy));
+        EXPECT_TRUE(within(m.shifted_cross, ref.shifted_cross, moduli.abs_cross));
+        EXPECT_TRUE(within(m.shifted_source_scatter, ref.shifted_source_scatter, moduli.abs_sp));
+        EXPECT_TRUE(within(m.shifted_target_scatter, ref.shifted_target_scatter, moduli.abs_sq));
+      }
+    }
+  }
+}
+
+// The weighted pass is the scalar reference loop: unit weights give its sums exactly.
+TEST(Moments, UnitWeightsGiveTheScalarReferenceExactly) {
+  std::mt19937_64 rng(5);
+  for (Eigen::Index n : {1, 2, 257, 70000}) {
+    const Eigen::Matrix3Xd p = random_points(rng, n, 10.0, Eigen::Vector3d(5e5, 5.5e6, 80.0));
+    const Eigen::Matrix3Xd q = random_points(rng, n, 10.0);
+    const PointMoments a = detail::compute_moments(p, q, detail::MomentsKernel::kScalar);
+    const PointMoments b = compute_moments(p, q, Eigen::VectorXd::Ones(n));
+    EXPECT_EQ(a.shifted_cross, b.shifted_cross) << n;
+    EXPECT_EQ(a.shifted_source_scatter, b.shifted_source_scatter) << n;
+    EXPECT_EQ(a.cross_covariance, b.cross_covariance) << n;
+    EXPECT_EQ(a.target_scatter, b.target_scatter) << n;
   }
 }
 

@@ -17,23 +17,18 @@
 // weight), so the products are of numbers of the size of the block, not of the coordinates; the
 // centred sums are then recovered from the shifted sums. With the reference inside the data the
 // offset of the centroid is at most the extent of the block, so the recovery loses at most a factor
-// (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates. The sums are blocked:
-// 256 points into fresh accumulators (into each lane of one, in the AVX-512 loop), 256 such
-// blocks into a running sum, only those into the totals, so no running sum adds more than 256
-// terms and the rounding of a 1e6-point pass stays at a few hundred ulp (measured: 1e-15 rad on
-// the rotation at N = 1e6, docs/PERFORMANCE.md).
+// (extent / spread)^2 of one ulp, whatever the magnitude of the coordinates. The unit-weight sums
+// are blocked: 256 points into fresh accumulators (into each lane of one, in the AVX-512 loop),
+// 256 such blocks into a running sum, only those into the totals, so no running sum adds more
+// than 256 terms and the rounding of a 1e6-point pass stays at a few hundred ulp.
 //
-// Speed: with unit weights on x86-64 the loop is picked at run time by CPU check (the build itself
-// stays portable; detail::MomentsKernel). With AVX-512F it runs eight points per step, transposed
-// to x, y, z in 8-wide registers: at N = 1e6 about 2.3 - 2.7 ms, 1.1 - 1.2x a plain read of the
-// arrays on the 2-vCPU Xeon of docs/PERFORMANCE.md (idle; the AVX2 loop takes 4 - 7 ms there), so
-// close to memory bound; in cache about 1.7 ns per point (N = 1000: 1.8 us against 2.6 us for the
-// AVX2 loop). Below 96 points (where its fixed cost, ~160 ns, dominates) and for arrays with an
-// outer stride other than 3 the AVX2 + FMA loop runs instead: one point per step in 4-wide
-// registers, about 7 cycles per point, bound by its shuffles and multiply-adds, not by memory; up
-// to 256 points (one block) it finalises the sums in its registers (~40 ns in all at N = 4).
-// Without either, a portable two-lane loop is used. All give the same sums to rounding
-// (closed_form_bench moments_kernel/KERNEL/N compares them).
+// Loops: the weighted pass is a plain scalar loop (a zero weight must skip its point exactly).
+// With unit weights the loop is picked at run time by CPU check (the build itself stays
+// portable; detail::MomentsKernel): AVX-512F (eight points per step) from 96 points on, AVX2 +
+// FMA (one point per step; up to 256 points it finalises the sums in its registers) below that
+// and for arrays with an outer stride other than 3, else a portable two-lane loop. All give the
+// sums of the scalar reference loop (detail::MomentsKernel::kScalar) to rounding; the tests check
+// that, and docs/PERFORMANCE.md has their measured times.
 #pragma once
 
 #include <Eigen/Core>
@@ -82,7 +77,8 @@ PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
 namespace detail {
 
 /// The loops of the unit-weight pass, for tests and benchmarks; compute_moments() picks kAuto.
-/// They differ only in the order of the roundings (both add every sum in blocks of 256 points).
+/// They differ only in the order of the roundings (all but kScalar add every sum in blocks of
+/// 256 points).
 enum class MomentsKernel {
   kAuto,      ///< kAvx512 where the CPU has AVX-512F (checked at run time), else kAvx2Fma where
               ///< it has AVX2 and FMA, else kPortable; below 96 points kAvx512 runs as kAvx2Fma
@@ -90,10 +86,12 @@ enum class MomentsKernel {
   kAvx2Fma,   ///< one point per step in a 4-wide AVX2 register with fused multiply-adds (x86-64)
   kAvx512,    ///< eight points per step, transposed to x, y, z in 8-wide AVX-512 registers
               ///< (x86-64 with AVX-512F); arrays with an outer stride other than 3 run kAvx2Fma
+  kScalar,    ///< the reference: one point at a time in plain doubles, unblocked (the loop of the
+              ///< weighted pass); any CPU, never chosen by kAuto
 };
 /// True if this build and this CPU can run `kernel`.
 bool moments_kernel_available(MomentsKernel kernel);
-/// "portable", "avx2_fma" or "avx512": what `kernel` runs here (kAuto resolved).
+/// "portable", "avx2_fma", "avx512" or "scalar": what `kernel` runs here (kAuto resolved).
 const char* moments_kernel_name(MomentsKernel kernel);
 /// compute_moments() with unit weights through the given loop; Error if it is not available.
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
