@@ -46,7 +46,7 @@ Eigen::Matrix4d sum_qt_w(const Eigen::Matrix3d& c) {
 }
 
 // with these in registers: a Matrix4d written element by element and read back as vectors
-// stalls on store forwarding, which at N = 4 cost as much as the arithmetic.
+// stalls on store forwarding (docs/PERFORMANCE.md).
 struct Sym4 {
   double a00, a01, a02, a03, a11, a12, a13, a22, a23, a33;
 
@@ -282,7 +282,7 @@ bool horn_eigenvector_by_quartic(const Eigen::Matrix3d& m, const CrossInvariants
 // The rotation of the quaternion q = (w, x, y, z) (scalar part first) of any nonzero length:
 // the usual formula with 2 / |q|^2 in place of 2, so q needs no normalisation (no square root).
 // Written column by column, so the compiler can store pairs that the vector loads of the
-// callers read back without a store-forwarding stall (~5 % of a status-only solve at N = 4).
+// callers read back without a store-forwarding stall.
 GEORIENT_ALWAYS_INLINE Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& q) {
   const double s = 2.0 / q.squaredNorm();
   const double w = q(0), x = q(1), y = q(2), z = q(3);

@@ -61,7 +61,7 @@ void unweighted_portable(const double* p, Eigen::Index ps_stride, const double* 
 // product row is one fused multiply-add with a broadcast coordinate. The 1 in the fourth lane
 // makes the fourth lane of every row the plain sum of the broadcast coordinate (sum 1 * x_j), so
 // nine accumulators carry all 27 sums and everything stays in the 16 registers (a spilled
-// accumulator would chain every step through memory, twice as slow; docs/PERFORMANCE.md). The
+// accumulator would chain every step through memory). The
 // loads read the next column's first coordinate into the fourth lane, which the blend replaces;
 // the last point, whose fourth lane would lie past the array, is loaded element by element.
 struct Avx2Sums {
@@ -147,14 +147,12 @@ __attribute__((target("avx2,fma"))) void unweighted_avx2(const double* p, Eigen:
 // points, against 19 operations per point in the AVX2 loop. 27 accumulators, 6 data vectors and
 // 12 shift and index vectors do not fit the 32 registers: GCC reads the shifts, the indices and
 // the data again as memory operands and spills two accumulators, which costs a load and a store
-// per step, not time, because a step (20 - 40 cycles) outlasts their store-to-load chains. In
-// cache this runs at ~2 ns per point, at N = 1e6 near memory speed. (Reading the points once into
-// an L1 buffer and summing the cross products in a second pass over it frees the registers and is
-// ~10 % faster in cache, but ~20 % slower at N = 1e6, presumably as memory idles during the
-// second pass.) Every lane sums at most kBlock points (blocks of 8 * kBlock points), then the
-// lanes are added in a tree: no running sum adds more than kBlock terms, as in the other loops.
-// The last n % 8 points are read with masked loads (which do not fault on the lanes left out) and
-// shifted with a zeroing mask, so the missing points' lanes are exactly 0 and add nothing.
+// per step but no time, because a step outlasts their store-to-load chains (docs/PERFORMANCE.md
+// has the times, and the two-pass variant that was dropped). Every lane sums at most kBlock points
+// (blocks of 8 * kBlock points), then the lanes are added in a tree: no running sum adds more than
+// kBlock terms, as in the other loops. The last n % 8 points are read with masked loads (which do
+// not fault on the lanes left out) and shifted with a zeroing mask, so the missing points' lanes
+// are exactly 0 and add nothing.
 struct Avx512Index {
   __m512i x1, x2, y1, y2, z1, z2;
 };
@@ -305,8 +303,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline void store_columns(dou
 inline void mirror_upper(double* d) { d[1] = d[3], d[2] = d[6], d[5] = d[7]; }
 
 // At most kBlock unit-weight points (every small problem) straight into `m`: the nine
-// accumulators are finalised in registers, with no trip through Sums, which at N = 4 cost
-// twice the loop. Accumulators (lane 3 carries the plain sums, as in Avx2Sums):
+// accumulators are finalised in registers, with no trip through Sums, which costs more than the
+// loop itself at small N. Accumulators (lane 3 carries the plain sums, as in Avx2Sums):
 //   c_i = sum x_i (y, 1): column i of the shifted cross sum y x^T, and sum x_i;
 //   a_j = sum x_j (x, 1): column j of sum x x^T, and sum x_j;  b_j the same for y.
 // Centring as in accumulate(): column i of M is c_i - (sum y) (sum x_i) / W, and so on.
