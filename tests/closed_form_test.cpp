@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <initializer_list>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "georient/closed_form.hpp"
@@ -16,9 +18,12 @@ namespace georient {
 namespace {
 
 using testing::add_noise;
+using testing::AffineNear;
 using testing::max_abs_diff;
 using testing::random_points;
 using testing::random_rotation;
+using ::testing::ScopedTrace;
+using testing::SimilarityNear;
 
 bool is_affine(Method m) { return method_group(m) == Group::kGL3; }
 // Methods that determine a rotation from planar data (rank M = 2).
@@ -34,6 +39,7 @@ struct Truth {
   Eigen::Matrix3Xd apply(const Eigen::Matrix3Xd& p) const {
     return ((scale * rotation) * p).colwise() + translation;
   }
+  SimilarityTransform similarity() const { return {scale, rotation, translation}; }
 };
 
 Truth random_truth(std::mt19937_64& rng, double translation_range = 10.0) {
@@ -44,13 +50,18 @@ Truth random_truth(std::mt19937_64& rng, double translation_range = 10.0) {
 // The linear part an estimate stands for (sR, or A for the affine method).
 Eigen::Matrix3d linear_of(const Estimate& e) { return e.affine.linear; }
 
-class ClosedFormTest : public ::testing::TestWithParam<Method> {
+class ClosedFormMethods : public ::testing::TestWithParam<Method> {
  protected:
+  static constexpr std::uint64_t kSeed = 20261212;
   Method method() const { return GetParam(); }
-  std::mt19937_64 rng_{20261212};
+  std::mt19937_64 rng_{kSeed};
+  // Every failure of a test names the method and the seed of its data.
+  ScopedTrace trace_{
+      __FILE__, __LINE__,
+      std::string("method ") + method_name(GetParam()) + ", seed " + std::to_string(kSeed)};
 };
 
-TEST_P(ClosedFormTest, MinimalSet) {
+TEST_P(ClosedFormMethods, MinimalSet) {
   // 3 points for the orthogonal methods (always coplanar), 4 non-coplanar for the affine ones.
   const Eigen::Index n = minimum_points(method());
   const Eigen::Matrix3Xd p = random_points(rng_, n, 1.0);
@@ -62,19 +73,18 @@ TEST_P(ClosedFormTest, MinimalSet) {
     return;
   }
   ASSERT_EQ(e.status, Status::kOk) << e.reason;
-  EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 1e-12);
-  EXPECT_LE(max_abs_diff(e.affine.translation, truth.translation), 1e-9);
+  EXPECT_THAT(e.affine, AffineNear(AffineTransform(truth.similarity()), 1e-12, 1e-9));
 }
 
-TEST_P(ClosedFormTest, OverDeterminedNoiseFree) {
+TEST_P(ClosedFormMethods, OverDeterminedNoiseFree) {
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Matrix3Xd p = random_points(rng_, 50, 1.0);
     const Truth truth = random_truth(rng_);
     const Estimate e = solve(method(), p, truth.apply(p));
     ASSERT_EQ(e.status, Status::kOk) << e.reason << " trial " << trial;
     // Rotation within 1e-12, translation within 1e-9 of the extent (2).
-    EXPECT_LE(max_abs_diff(linear_of(e), truth.rotation), 1e-12) << "trial " << trial;
-    EXPECT_LE((e.affine.translation - truth.translation).norm(), 2e-9) << "trial " << trial;
+    EXPECT_THAT(e.affine, AffineNear(AffineTransform(truth.similarity()), 1e-12, 2e-9))
+        << "trial " << trial;
     if (!is_affine(method())) {
       EXPECT_TRUE(is_rotation(e.similarity.rotation, 1e-12));
       EXPECT_EQ(e.similarity.scale, 1.0);
@@ -82,7 +92,7 @@ TEST_P(ClosedFormTest, OverDeterminedNoiseFree) {
   }
 }
 
-TEST_P(ClosedFormTest, NoisyErrorConsistentWithNoise) {
+TEST_P(ClosedFormMethods, NoisyErrorConsistentWithNoise) {
   // N points in a 100 m cube with sigma = 1 cm: the rotation error of a least-squares fit is about
   // sigma / (rms extent * sqrt(N)) and the translation error about sigma * sqrt(3 / N).
   const Eigen::Index n = 400;
@@ -115,7 +125,7 @@ TEST_P(ClosedFormTest, NoisyErrorConsistentWithNoise) {
   EXPECT_LT(mean_trans, 3.0 * expected_trans);
 }
 
-TEST_P(ClosedFormTest, Planar) {
+TEST_P(ClosedFormMethods, Planar) {
   Eigen::Matrix3Xd p = random_points(rng_, 30, 1.0);
   p.row(2).setZero();
   const Eigen::Matrix3d tilt = random_rotation(rng_);
@@ -132,7 +142,7 @@ TEST_P(ClosedFormTest, Planar) {
   EXPECT_LE(max_abs_diff(e.similarity.translation, truth.translation), 1e-9);
 }
 
-TEST_P(ClosedFormTest, Collinear) {
+TEST_P(ClosedFormMethods, Collinear) {
   const Eigen::Vector3d dir = Eigen::Vector3d(1.0, 2.0, -0.5).normalized();
   Eigen::Matrix3Xd p(3, 10);
   for (int i = 0; i < 10; ++i) p.col(i) = Eigen::Vector3d(3, 1, 2) + (0.7 * i - 2.0) * dir;
@@ -143,14 +153,14 @@ TEST_P(ClosedFormTest, Collinear) {
   EXPECT_NE(e.reason.find("collinear"), std::string::npos) << e.reason;
 }
 
-TEST_P(ClosedFormTest, Coincident) {
+TEST_P(ClosedFormMethods, Coincident) {
   const Eigen::Matrix3Xd p = Eigen::Vector3d(6.4e6, 1.0, 2.0).replicate(1, 8);
   const Eigen::Matrix3Xd q = random_points(rng_, 8, 1.0);
   EXPECT_EQ(solve(method(), p, q).status, Status::kCoincident);
   EXPECT_EQ(solve(method(), q, p).status, Status::kCoincident);
 }
 
-TEST_P(ClosedFormTest, TooFewPoints) {
+TEST_P(ClosedFormMethods, TooFewPoints) {
   const Eigen::Index n = minimum_points(method()) - 1;
   const Eigen::Matrix3Xd p = random_points(rng_, n, 1.0);
   const Estimate e = solve(method(), p, p);
@@ -162,7 +172,7 @@ TEST_P(ClosedFormTest, TooFewPoints) {
   EXPECT_EQ(solve(method(), p6, p6, w).status, Status::kTooFewPoints);
 }
 
-TEST_P(ClosedFormTest, NonFiniteInput) {
+TEST_P(ClosedFormMethods, NonFiniteInput) {
   Eigen::Matrix3Xd p = random_points(rng_, 10, 1.0);
   Eigen::Matrix3Xd q = p;
   q(1, 7) = std::numeric_limits<double>::quiet_NaN();
@@ -175,7 +185,7 @@ TEST_P(ClosedFormTest, NonFiniteInput) {
             Status::kNonFiniteInput);
 }
 
-TEST_P(ClosedFormTest, MirroredDataNegativeDetM) {
+TEST_P(ClosedFormMethods, MirroredDataNegativeDetM) {
   // Target = a mirror image of the source: det M < 0.
   const Eigen::Matrix3Xd p = random_points(rng_, 40, 1.0);
   const Truth truth = random_truth(rng_);
@@ -222,7 +232,7 @@ TEST_P(ClosedFormTest, MirroredDataNegativeDetM) {
   }
 }
 
-TEST_P(ClosedFormTest, LargeCoordinatesLoseNothing) {
+TEST_P(ClosedFormMethods, LargeCoordinatesLoseNothing) {
   // The same configuration centred and at ECEF magnitude (6.4e6 m): a 200 m block.
   const Eigen::Matrix3Xd local = random_points(rng_, 30, 100.0);
   const Eigen::Vector3d offset(4.2e6, 0.9e6, 4.7e6);
@@ -237,7 +247,7 @@ TEST_P(ClosedFormTest, LargeCoordinatesLoseNothing) {
   EXPECT_LE(max_abs_diff(mapped, q), 1e-8);  // 10 nm: nothing near a millimetre is lost
 }
 
-TEST_P(ClosedFormTest, ZeroWeightRemovesPointExactly) {
+TEST_P(ClosedFormMethods, ZeroWeightRemovesPointExactly) {
   const Eigen::Matrix3Xd p = random_points(rng_, 20, 1.0);
   const Truth truth = random_truth(rng_);
   Eigen::Matrix3Xd q = add_noise(rng_, truth.apply(p), 0.01);
@@ -250,12 +260,11 @@ TEST_P(ClosedFormTest, ZeroWeightRemovesPointExactly) {
   const Estimate weighted = solve(method(), p, q, w);
   const Estimate removed = solve(method(), p19, q19);
   ASSERT_TRUE(weighted.ok() && removed.ok()) << weighted.reason << removed.reason;
-  EXPECT_LE(max_abs_diff(linear_of(weighted), linear_of(removed)), 1e-12);
-  EXPECT_LE(max_abs_diff(weighted.affine.translation, removed.affine.translation), 1e-11);
+  EXPECT_THAT(weighted.affine, AffineNear(removed.affine, 1e-12, 1e-11));
   EXPECT_EQ(weighted.diagnostics.num_points, 19);
 }
 
-TEST_P(ClosedFormTest, IntegerWeightsEqualRepeatedPoints) {
+TEST_P(ClosedFormMethods, IntegerWeightsEqualRepeatedPoints) {
   const Eigen::Matrix3Xd p = random_points(rng_, 12, 1.0);
   const Truth truth = random_truth(rng_);
   const Eigen::Matrix3Xd q = add_noise(rng_, truth.apply(p), 0.02);
@@ -268,11 +277,10 @@ TEST_P(ClosedFormTest, IntegerWeightsEqualRepeatedPoints) {
   const Estimate weighted = solve(method(), p, q, w);
   const Estimate repeated = solve(method(), pr, qr);
   ASSERT_TRUE(weighted.ok() && repeated.ok());
-  EXPECT_LE(max_abs_diff(linear_of(weighted), linear_of(repeated)), 1e-12);
-  EXPECT_LE(max_abs_diff(weighted.affine.translation, repeated.affine.translation), 1e-11);
+  EXPECT_THAT(weighted.affine, AffineNear(repeated.affine, 1e-12, 1e-11));
 }
 
-TEST_P(ClosedFormTest, NegativeWeightIsACallerError) {
+TEST_P(ClosedFormMethods, NegativeWeightIsACallerError) {
   const Eigen::Matrix3Xd p = random_points(rng_, 5, 1.0);
   Eigen::VectorXd w = Eigen::VectorXd::Ones(5);
   w(2) = -1.0;
@@ -280,7 +288,7 @@ TEST_P(ClosedFormTest, NegativeWeightIsACallerError) {
   EXPECT_THROW(solve(method(), p, p.leftCols(4)), Error);
 }
 
-TEST_P(ClosedFormTest, StatusOnlySolveChangesNothingButTheDiagnostics) {
+TEST_P(ClosedFormMethods, StatusOnlySolveChangesNothingButTheDiagnostics) {
   // SolveOptions::diagnostics = false must reach the full solve's status and reason and the very
   // same transform, on clear and on degenerate or borderline data alike; only the numbers of
   // Diagnostics may be left out (NaN), and then only where the cheap certificate applied.
@@ -353,7 +361,7 @@ TEST_P(ClosedFormTest, StatusOnlySolveChangesNothingButTheDiagnostics) {
   EXPECT_GE(certified, 10);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMethods, ClosedFormTest, ::testing::ValuesIn(all_methods()),
+INSTANTIATE_TEST_SUITE_P(AllMethods, ClosedFormMethods, ::testing::ValuesIn(all_methods()),
                          [](const auto& param_info) {
                            return std::string(method_name(param_info.param));
                          });
@@ -398,11 +406,9 @@ TEST(ClosedForm, LeastSquaresMethodsAgreeOnNoisyData) {
                           Method::kWalkerDualQuaternion, Method::kExactSO3, Method::kExactSO3Svd,
                           Method::kExactO3, Method::kExactO3Svd, Method::kArunSvdO3}) {
       const Estimate e = solve(method, m);
-      ASSERT_EQ(e.status, Status::kOk) << method_name(method) << ": " << e.reason;
-      EXPECT_LE(max_abs_diff(e.similarity.rotation, ref.similarity.rotation), 1e-12)
-          << method_name(method);
-      EXPECT_LE(max_abs_diff(e.similarity.translation, ref.similarity.translation), 1e-11)
-          << method_name(method);
+      SCOPED_TRACE(std::string(method_name(method)) + ", trial " + std::to_string(trial));
+      ASSERT_EQ(e.status, Status::kOk) << e.reason;
+      EXPECT_THAT(e.similarity, SimilarityNear(ref.similarity, 0.0, 1e-12, 1e-11));
     }
   }
 }
@@ -433,10 +439,10 @@ TEST(ClosedForm, ScaleModes) {
     options.scale = mode;
     for (Method method : all_methods()) {
       if (method == Method::kAffine) continue;
+      SCOPED_TRACE(std::string(method_name(method)) + ", scale " + scale_mode_name(mode));
       const Estimate e = solve(method, p, truth.apply(p), options);
-      ASSERT_TRUE(e.ok()) << method_name(method);
-      EXPECT_NEAR(e.similarity.scale, truth.scale, 1e-13) << method_name(method);
-      EXPECT_LE(max_abs_diff(e.similarity.translation, truth.translation), 1e-9);
+      ASSERT_TRUE(e.ok()) << e.reason;
+      EXPECT_THAT(e.similarity, SimilarityNear(truth.similarity(), 1e-13, 1e-12, 1e-9));
     }
   }
   // Noisy: Horn's scale is symmetric (swap gives exactly 1/s); Umeyama's is not, and the product

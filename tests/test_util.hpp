@@ -59,6 +59,61 @@ MATCHER_P2(MatrixNear, expected, tolerance,
   return d <= tolerance;
 }
 
+/// One line per transform for failure messages: s, R row by row, t (17 digits).
+inline std::string describe(const SimilarityTransform& t) {
+  std::ostringstream s;
+  s.precision(17);
+  const Eigen::IOFormat rows(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", "; ", "", "", "[",
+                             "]");
+  s << "s = " << t.scale << ", R = " << t.rotation.format(rows)
+    << ", t = " << t.translation.transpose().format(rows);
+  return s.str();
+}
+inline std::string describe(const AffineTransform& t) {
+  std::ostringstream s;
+  s.precision(17);
+  const Eigen::IOFormat rows(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", "; ", "", "", "[",
+                             "]");
+  s << "A = " << t.linear.format(rows) << ", t = " << t.translation.transpose().format(rows);
+  return s.str();
+}
+
+/// A similarity within tolerances of the expected one (after COLMAP's Sim3dNear, our own code):
+/// |s - s_expected| <= scale_tol, the angle of R_expected^T R <= rot_tol_rad (for two O(3)
+/// reflections that of their relative rotation), |t - t_expected| <= t_tol (Euclidean). Any NaN
+/// fails. On a mismatch it prints both transforms and the three errors.
+MATCHER_P4(SimilarityNear, expected, scale_tol, rot_tol_rad, t_tol,
+           "is a similarity within scale " + ::testing::PrintToString(scale_tol) + ", rotation " +
+               ::testing::PrintToString(rot_tol_rad) + " rad and translation " +
+               ::testing::PrintToString(t_tol) + " of " + describe(expected)) {
+  const SimilarityTransform& a = arg;
+  const SimilarityTransform& e = expected;
+  const double ds = std::abs(a.scale - e.scale);
+  const bool same_handedness = (a.rotation.determinant() > 0.0) == (e.rotation.determinant() > 0.0);
+  const double dr = same_handedness ? rotation_angle_between(a.rotation, e.rotation) : HUGE_VAL;
+  const double dt = (a.translation - e.translation).norm();
+  *result_listener << "\n    actual:   " << describe(a) << "\n    expected: " << describe(e)
+                   << "\n    errors: scale " << ds << ", rotation " << dr << " rad"
+                   << (same_handedness ? "" : " (one is a reflection)") << ", translation " << dt;
+  return ds <= scale_tol && dr <= rot_tol_rad && dt <= t_tol;  // false for NaN
+}
+
+/// An affine map within tolerances of the expected one: the linear parts within linear_tol
+/// (max-abs over the nine entries), the translations within t_tol (Euclidean). Any NaN fails;
+/// on a mismatch it prints both maps and the errors.
+MATCHER_P3(AffineNear, expected, linear_tol, t_tol,
+           "is an affine map within " + ::testing::PrintToString(linear_tol) +
+               " (linear part, max-abs) and " + ::testing::PrintToString(t_tol) +
+               " (translation) of " + describe(expected)) {
+  const AffineTransform& a = arg;
+  const AffineTransform& e = expected;
+  const double dl = max_abs_diff(a.linear, e.linear);
+  const double dt = (a.translation - e.translation).norm();
+  *result_listener << "\n    actual:   " << describe(a) << "\n    expected: " << describe(e)
+                   << "\n    errors: linear part " << dl << ", translation " << dt;
+  return dl <= linear_tol && dt <= t_tol;  // false for NaN
+}
+
 /// A survey-like scene: n model points around (1000, 2000, 100) in a 300 x 300 x 60 m block
 /// (relief +-30 m), and their images under a random similarity (optionally with a reflection
 /// `flip`: target = s R D p + t) into UTM-sized control coordinates (east 5e5, north 5.5e6).

@@ -2,7 +2,9 @@
 // (identity, tiny angles, pi rotations, gimbal lock) and literal known answers.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <string>
 
 #include "georient/error.hpp"
 #include "georient/transform.hpp"
@@ -11,12 +13,14 @@
 namespace georient {
 namespace {
 
+using testing::AffineNear;
 using testing::max_abs_diff;
 using testing::random_rotation;
+using testing::SimilarityNear;
 
 constexpr double kDeg = M_PI / 180.0;
 
-TEST(OmegaPhiKappa, ElementaryRotationsKnownAnswers) {
+TEST(Transform, OmegaPhiKappaElementaryRotationsKnownAnswers) {
   // omega = 90 deg about x maps +y to +z (counter-clockwise seen from +x).
   const Eigen::Matrix3d rx = rotation_from_omega_phi_kappa({90 * kDeg, 0, 0});
   EXPECT_LE(max_abs_diff(rx * Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()), 1e-15);
@@ -39,7 +43,7 @@ TEST(OmegaPhiKappa, ElementaryRotationsKnownAnswers) {
   EXPECT_NEAR(m(0, 1), -0.4698463103929542, 1e-15);
 }
 
-TEST(OmegaPhiKappa, RoundTripOverEdgeCases) {
+TEST(Transform, OmegaPhiKappaRoundTripOverEdgeCases) {
   const double angles[] = {0.0,  1e-12,         -1e-9,       1e-6,        0.3,
                            -1.2, 89.999 * kDeg, M_PI - 1e-9, -M_PI + 1e-9};
   for (double w : angles) {
@@ -55,7 +59,7 @@ TEST(OmegaPhiKappa, RoundTripOverEdgeCases) {
   }
 }
 
-TEST(OmegaPhiKappa, GimbalLockKeepsTheRotation) {
+TEST(Transform, OmegaPhiKappaGimbalLockKeepsTheRotation) {
   for (double p : {M_PI / 2, -M_PI / 2}) {
     const Eigen::Matrix3d r = rotation_from_omega_phi_kappa({0.4, p, 0.25});
     const OmegaPhiKappa out = omega_phi_kappa_from_rotation(r);
@@ -64,7 +68,7 @@ TEST(OmegaPhiKappa, GimbalLockKeepsTheRotation) {
   }
 }
 
-TEST(Quaternion, CanonicalSignAndRoundTrip) {
+TEST(Transform, QuaternionCanonicalSignAndRoundTrip) {
   std::mt19937_64 rng(1);
   for (int i = 0; i < 200; ++i) {
     const Eigen::Matrix3d r = random_rotation(rng);
@@ -81,7 +85,7 @@ TEST(Quaternion, CanonicalSignAndRoundTrip) {
   EXPECT_NEAR(std::abs(q.y()), 0.6, 1e-15);
 }
 
-TEST(RotationAngle, TinyAnglesKeepPrecision) {
+TEST(Transform, RotationAngleTinyAnglesKeepPrecision) {
   const Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
   for (double angle : {1e-14, 1e-10, 1e-5, 0.5, 3.0}) {
     const Eigen::Matrix3d b =
@@ -90,7 +94,7 @@ TEST(RotationAngle, TinyAnglesKeepPrecision) {
   }
 }
 
-TEST(Similarity, InverseAndComposition) {
+TEST(Transform, SimilarityInverseAndComposition) {
   std::mt19937_64 rng(2);
   for (int i = 0; i < 50; ++i) {
     const SimilarityTransform a(1.3, random_rotation(rng), Eigen::Vector3d(5, -2, 7));
@@ -108,7 +112,7 @@ TEST(Similarity, InverseAndComposition) {
   EXPECT_THROW(zero.inverse(), Error);
 }
 
-TEST(Rigid, InverseCompositionAndConversion) {
+TEST(Transform, RigidInverseCompositionAndConversion) {
   std::mt19937_64 rng(3);
   RigidTransform a{random_rotation(rng), Eigen::Vector3d(1, 2, 3)};
   RigidTransform b{random_rotation(rng), Eigen::Vector3d(-3, 0, 1)};
@@ -120,7 +124,7 @@ TEST(Rigid, InverseCompositionAndConversion) {
   EXPECT_LE(max_abs_diff(s * x, a * x), 0.0);
 }
 
-TEST(Affine, InverseAndSingular) {
+TEST(Transform, AffineInverseAndSingular) {
   Eigen::Matrix3d a;
   a << 2, 0.1, 0, 0, 1.5, 0.2, 0.1, 0, 0.9;
   const AffineTransform t(a, Eigen::Vector3d(1, 1, 1));
@@ -132,7 +136,7 @@ TEST(Affine, InverseAndSingular) {
   EXPECT_THROW(AffineTransform(singular, Eigen::Vector3d::Zero()).inverse(), Error);
 }
 
-TEST(Orthogonality, Checks) {
+TEST(Transform, OrthogonalityChecks) {
   const Eigen::Matrix3d r = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(is_rotation(r));
   const Eigen::Matrix3d reflection = r * Eigen::Vector3d(1, 1, -1).asDiagonal();
@@ -142,6 +146,54 @@ TEST(Orthogonality, Checks) {
   Eigen::Matrix3d nan = r;
   nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(is_orthogonal(nan));
+}
+
+// The transform matchers of test_util.hpp: each error is caught alone, a NaN anywhere fails, and
+// the explanation prints both transforms and the errors.
+TEST(Transform, MatchersCatchEachErrorAndNaN) {
+  std::mt19937_64 rng(4);
+  const SimilarityTransform truth(1.2, random_rotation(rng), Eigen::Vector3d(10, -20, 30));
+  const auto near = SimilarityNear(truth, 1e-9, 1e-9, 1e-6);
+  EXPECT_TRUE(::testing::Matches(near)(truth));
+  SimilarityTransform t = truth;
+  t.scale += 2e-9;
+  EXPECT_FALSE(::testing::Matches(near)(t));
+  t = truth;
+  t.rotation =
+      truth.rotation * Eigen::AngleAxisd(2e-9, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_FALSE(::testing::Matches(near)(t));
+  t.rotation =
+      truth.rotation * Eigen::AngleAxisd(5e-10, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_TRUE(::testing::Matches(near)(t));
+  t = truth;
+  t.rotation = truth.rotation * Eigen::Vector3d(1, 1, -1).asDiagonal();  // a reflection
+  EXPECT_FALSE(::testing::Matches(near)(t));
+  t = truth;
+  t.translation.z() += 2e-6;
+  EXPECT_FALSE(::testing::Matches(near)(t));
+  for (int k = 0; k < 3; ++k) {
+    t = truth;
+    if (k == 0) t.scale = std::nan("");
+    if (k == 1) t.rotation(1, 2) = std::nan("");
+    if (k == 2) t.translation(0) = std::nan("");
+    EXPECT_FALSE(::testing::Matches(near)(t)) << k;
+  }
+  ::testing::StringMatchResultListener listener;
+  t = truth;
+  t.translation.x() += 1.0;
+  EXPECT_FALSE(::testing::ExplainMatchResult(near, t, &listener));
+  EXPECT_NE(listener.str().find("actual:"), std::string::npos) << listener.str();
+  EXPECT_NE(listener.str().find("expected:"), std::string::npos) << listener.str();
+  EXPECT_NE(listener.str().find("translation 1"), std::string::npos) << listener.str();
+
+  const AffineTransform a(truth);
+  EXPECT_TRUE(::testing::Matches(AffineNear(a, 1e-12, 1e-9))(a));
+  AffineTransform b = a;
+  b.linear(2, 0) += 1e-11;
+  EXPECT_FALSE(::testing::Matches(AffineNear(a, 1e-12, 1e-9))(b));
+  b = a;
+  b.translation(1) = std::nan("");
+  EXPECT_FALSE(::testing::Matches(AffineNear(a, 1e-12, 1e-9))(b));
 }
 
 }  // namespace
