@@ -986,7 +986,9 @@ TEST(QaReport, RejectedPointsAreDistinctInEveryChartAndDoNotSetTheExaggeration) 
   }
   ASSERT_EQ(fit_fills.size(), 1u);
   for (const Node* b : bars) {
-    if (b->attr("data-id") == "GCP07") EXPECT_NE(b->attr("fill"), *fit_fills.begin());
+    if (b->attr("data-id") == "GCP07") {
+      EXPECT_NE(b->attr("fill"), *fit_fills.begin());
+    }
   }
   EXPECT_EQ(by_class(*charts[0], "g", "legend-rejected").size(), 1u);
   EXPECT_EQ(by_class(*charts[0], "g", "legend-control").size(), 1u);

@@ -23,7 +23,7 @@ set(_sample ${PROJECT_SOURCE_DIR}/sample_data)
 
 # Fixture: generated inputs and an empty work directory.
 add_test(NAME cli.setup COMMAND ${GEORIENT_BASH} -c
-  "rm -rf '${_work}' && mkdir -p '${_work}/same_file' && cp '${_sample}/model_cloud.ply' '${_work}/same_file/in.ply' && '${_src}/make_inputs.sh' '${_gen}'")
+  "rm -rf '${_work}' && mkdir -p '${_work}/same_file' '${_work}/apply_cloud' && cp '${_sample}/model_cloud.ply' '${_work}/same_file/in.ply' && '${_src}/make_inputs.sh' '${_gen}'")
 set_tests_properties(cli.setup PROPERTIES LABELS cli FIXTURES_SETUP cli_inputs)
 
 # cli_case(NAME [SETUP fixture] [REQUIRES fixture...] ARGS expect.sh-arguments...)
@@ -89,11 +89,11 @@ foreach(frame geodetic utm32n ecef)
 endforeach()
 set(_tf ${_work}/sample_geodetic.transform.json)
 cli_case(sample.apply_cloud REQUIRES cli_sample_geodetic
-  ARGS --exit 0 --stdout "400 points" --no-temp ${_work}
-  --file-regex ${_work}/cloud_utm32n.ply "^element vertex 400$"
-  --file-regex ${_work}/cloud_utm32n.ply "^property double x$"
-  --file-regex ${_work}/cloud_utm32n.ply "^46[0-9]{4}[.0-9]* 521[0-9]{4}[.0-9]* 4[0-9]{2}[.0-9]* 121 141 90$"
-  -- ${_bin} apply ${_tf} ${_sample}/model_cloud.ply ${_work}/cloud_utm32n.ply --to utm:32N)
+  ARGS --exit 0 --stdout "400 points" --no-temp ${_work}/apply_cloud
+  --file-regex ${_work}/apply_cloud/cloud_utm32n.ply "^element vertex 400$"
+  --file-regex ${_work}/apply_cloud/cloud_utm32n.ply "^property double x$"
+  --file-regex ${_work}/apply_cloud/cloud_utm32n.ply "^46[0-9]{4}[.0-9]* 521[0-9]{4}[.0-9]* 4[0-9]{2}[.0-9]* 121 141 90$"
+  -- ${_bin} apply ${_tf} ${_sample}/model_cloud.ply ${_work}/apply_cloud/cloud_utm32n.ply --to utm:32N)
 
 # ---------------------------------------------------------------------------------------------
 # The corpus of malformed and hostile inputs. Every case checks the exit code and a message
