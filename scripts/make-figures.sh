@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates docs/figures/sample_residuals.svg and .png: the horizontal residual map of the
-# sample job (sample_data/, geodetic control, check points CP1-CP3).
+# sample job as scripts/run-sample.sh runs it (geodetic control, check points CP1-CP3, --snoop).
 #
 #   scripts/make-figures.sh [PATH_TO_GEORIENT]      default build/apps/georient (GEORIENT_BUILD)
 #
@@ -27,7 +27,7 @@ fi
 cd "$root"
 if "$georient" solve --help 2>/dev/null | grep -q -- '--plot'; then
   "$georient" solve sample_data/model.csv sample_data/control_geodetic.csv \
-    --control-frame geodetic --check CP1,CP2,CP3 --plot "$tmp/sample_residuals.svg" --quiet
+    --control-frame geodetic --check CP1,CP2,CP3 --snoop --plot "$tmp/sample_residuals.svg" --quiet
 else
   echo "make-figures.sh: $georient has no --plot; using the QA test program" >&2
   GEORIENT_QA_OUTPUT_DIR=$tmp "${QA_TEST:-$build/tests/qa_report_test}" \
