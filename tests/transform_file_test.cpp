@@ -241,6 +241,15 @@ TEST_F(TransformFileTest, ReadMissingFileNamesPath) {
 }
 
 // A key given twice: nlohmann would keep the last silently; refused, naming key and both lines.
+// nlohmann's lexer ends the input at a NUL byte; the reader must not accept a valid file with
+// anything after a NUL (found by fuzzing: the duplicate-key scan then read the rest).
+TEST_F(TransformFileTest, NulByteIsRefusedWithItsPlace) {
+  std::string text = similarity_json();
+  text += std::string("\0{\"scale\": 5}", 13);
+  EXPECT_THAT(error_of(text), HasSubstr("NUL byte (byte offset " +
+                                        std::to_string(similarity_json().size()) + ")"));
+}
+
 TEST_F(TransformFileTest, DuplicateKeyIsRefused) {
   // similarity_json puts an added key last, on line 10; "scale" is first on line 5.
   std::string twice = similarity_json();

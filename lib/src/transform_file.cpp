@@ -219,8 +219,13 @@ std::optional<DuplicateKey> find_duplicate_key(std::string_view text) {
       }
       if (!stack.empty() && stack.back().object && stack.back().expect_key) {
         const std::string_view raw = text.substr(i, j - i + 1);
-        const std::string key = escaped ? json::parse(raw).get<std::string>()
-                                        : std::string(raw.substr(1, raw.size() - 2));
+        std::string key(raw.substr(1, raw.size() < 2 ? 0 : raw.size() - 2));
+        if (escaped) {
+          try {  // the document parsed, so the key does; if not, compare it as written
+            key = json::parse(raw).get<std::string>();
+          } catch (const json::exception&) {
+          }
+        }
         const auto [it, inserted] = stack.back().keys.emplace(key, i);
         if (!inserted) return DuplicateKey{key, i, it->second};
         stack.back().expect_key = false;
@@ -285,6 +290,12 @@ std::string transform_file_to_json(const TransformFile& f) {
 }
 
 TransformFile parse_transform_file(std::string_view text, const std::string& name) {
+  // nlohmann's lexer takes a NUL byte for the end of the input: "{...}\0anything" would parse as
+  // the part before it, and the rest would be ignored silently. A NUL is never valid JSON text.
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    throw Error(name + ":" + line_column(text, nul) + ": NUL byte (byte offset " +
+                std::to_string(nul) + "): not a JSON text");
+  }
   json root;
   try {
     root = json::parse(text.begin(), text.end());
@@ -308,7 +319,9 @@ TransformFile parse_transform_file(std::string_view text, const std::string& nam
   if (!root.is_object()) throw Error(name + ": expected a JSON object, got " + type_name(root));
   if (const auto dup = find_duplicate_key(text)) {
     const std::string first = line_column(text, dup->first);
-    throw Error(name + ":" + line_column(text, dup->at) + ": duplicate key " + quoted(dup->key) +
+    // Shown with U+FFFD for any invalid UTF-8 rather than throwing from the message itself.
+    const std::string key = json(dup->key).dump(-1, ' ', false, json::error_handler_t::replace);
+    throw Error(name + ":" + line_column(text, dup->at) + ": duplicate key " + key +
                 " (first on line " + first.substr(0, first.find(':')) +
                 "); each key may appear only once");
   }
