@@ -1332,6 +1332,11 @@ CoordinateFile read_coordinates(std::istream& in, const std::string& name, const
   file.has_header = file.format.has_header;
   file.delimiter = file.format.delimiter;
   file.sigma_layout = file.format.sigma_layout;
+  // An option that would change nothing is a mistake the user should hear about.
+  if (options.sigma_unit && file.sigma_layout == SigmaLayout::kNone) {
+    throw Error(name + ": --sigma-unit " + length_unit_name(*options.sigma_unit) +
+                " was given, but the file has no sigma columns");
+  }
   return file;
 }
 

@@ -144,3 +144,6 @@ foreach(sub solve apply batch icp)
     ${PROJECT_SOURCE_DIR}/docs/man/georient-${sub}.1)
   set_tests_properties(cli.man_options.${sub} PROPERTIES LABELS cli TIMEOUT 30)
 endforeach()
+# --sigma-unit for a control file without sigma columns would change nothing: an error, not ignored.
+cli_bad_solve(sigma_unit_without_sigmas ${_m} ${_c} 1
+  [=[control\.csv: --sigma-unit mm was given, but the file has no sigma columns]=] --sigma-unit mm)
