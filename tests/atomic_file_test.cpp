@@ -97,16 +97,36 @@ TEST_F(AtomicFileTest, MissingDirectoryThrowsNamingPath) {
   EXPECT_THROW(write_file_atomically(target, "x"), Error);
 }
 
+// A file-size limit (RLIMIT_FSIZE) with SIGXFSZ ignored: write(2) beyond it fails with EFBIG,
+// the way a full disk fails with ENOSPC. Restored by restore() or at the end of the scope.
+struct FileSizeLimit {
+  explicit FileSizeLimit(rlim_t bytes) {
+    if (getrlimit(RLIMIT_FSIZE, &old_limit) != 0) return;
+    old_handler = signal(SIGXFSZ, SIG_IGN);
+    struct rlimit limit = old_limit;
+    limit.rlim_cur = bytes;
+    active = setrlimit(RLIMIT_FSIZE, &limit) == 0;
+  }
+  ~FileSizeLimit() { restore(); }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+  void restore() {
+    if (!active) return;
+    setrlimit(RLIMIT_FSIZE, &old_limit);
+    signal(SIGXFSZ, old_handler);
+    active = false;
+  }
+  struct rlimit old_limit {};
+  void (*old_handler)(int) = SIG_DFL;
+  bool active = false;
+};
+
 TEST_F(AtomicFileTest, WriteFailureThrowsAtCommitAndKeepsOldFile) {
   // A file-size limit makes write(2) fail with EFBIG the way a full disk fails with ENOSPC.
   const std::string target = path("big.bin");
   put(target, "old");
-  struct rlimit old_limit;
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old_limit), 0);
-  auto old_handler = signal(SIGXFSZ, SIG_IGN);
-  struct rlimit limit = old_limit;
-  limit.rlim_cur = 1 << 20;
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  FileSizeLimit limit(1 << 20);
+  ASSERT_TRUE(limit.active);
   std::string message;
   {
     AtomicOutputFile out(target);
@@ -118,8 +138,7 @@ TEST_F(AtomicFileTest, WriteFailureThrowsAtCommitAndKeepsOldFile) {
       message = e.what();
     }
   }
-  setrlimit(RLIMIT_FSIZE, &old_limit);
-  signal(SIGXFSZ, old_handler);
+  limit.restore();
   EXPECT_THAT(message, HasSubstr(target));
   EXPECT_THAT(message, HasSubstr("File too large"));
   EXPECT_EQ(slurp(target), "old");
@@ -303,12 +322,8 @@ TEST_F(AtomicFileTest, DirectoryTargetIsRefused) {
 TEST_F(AtomicFileTest, WriteFilesAtomicallyIsAllOrNone) {
   put(path("first.txt"), "old first");
   put(path("second.txt"), "old second");
-  struct rlimit old_limit;
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old_limit), 0);
-  auto old_handler = signal(SIGXFSZ, SIG_IGN);
-  struct rlimit limit = old_limit;
-  limit.rlim_cur = 1 << 20;
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  FileSizeLimit limit(1 << 20);
+  ASSERT_TRUE(limit.active);
   std::string message;
   try {
     write_files_atomically({{path("first.txt"), "new first"},
@@ -317,8 +332,7 @@ TEST_F(AtomicFileTest, WriteFilesAtomicallyIsAllOrNone) {
   } catch (const Error& e) {
     message = e.what();
   }
-  setrlimit(RLIMIT_FSIZE, &old_limit);
-  signal(SIGXFSZ, old_handler);
+  limit.restore();
   EXPECT_THAT(message, HasSubstr("second.txt"));
   EXPECT_THAT(message, HasSubstr("File too large"));
   EXPECT_EQ(slurp(path("first.txt")), "old first");

@@ -88,16 +88,23 @@ TEST(Ransac, FailureModes) {
   EXPECT_THROW(ransac(obs, bad), Error);
 }
 
-TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
-  std::mt19937_64 rng(9003);
-  const Eigen::Index n = 20;
-  const double sigma = 0.01;
+// A survey scene of n points with Gaussian target noise sigma (metres) and the matching isotropic
+// weights 1 / sigma^2: the observations snooping tests start from.
+Observations noisy_observations(std::uint64_t seed, Eigen::Index n, double sigma) {
+  std::mt19937_64 rng(seed);
   const Scene sc = make_scene(rng, n);
   Observations obs;
   obs.source = sc.source;
   obs.target = add_noise(rng, sc.clean_target, sigma);
-  obs.target.col(7) += Eigen::Vector3d(0.0, 10.0 * sigma, 0.0);
   obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
+  return obs;
+}
+
+TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
+  const Eigen::Index n = 20;
+  const double sigma = 0.01;
+  Observations obs = noisy_observations(9003, n, sigma);
+  obs.target.col(7) += Eigen::Vector3d(0.0, 10.0 * sigma, 0.0);
   const SnoopResult res = snoop(obs);
   ASSERT_TRUE(res.usable) << res.reason;
   ASSERT_EQ(res.removals.size(), 1u) << res.reason;
@@ -144,22 +151,16 @@ TEST(Snoop, FindsSwappedTargetLabels) {
 // removing most of the control. It removes at most a fifth of the points (here 2) and then fails
 // with a reason that names the likely fault, leaving the still-rejected point on record.
 TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
-  std::mt19937_64 rng(9011);
   const Eigen::Index n = 12;
   const double sigma = 0.01;
-  const Scene sc = make_scene(rng, n);
-  Observations obs;
-  obs.source = sc.source;
-  obs.target = add_noise(rng, sc.clean_target, sigma);
+  Observations obs = noisy_observations(9011, n, sigma);
   // A cyclic shift of the targets of points 0..8: every one of them is wrong.
   const Eigen::Matrix3Xd first9 = obs.target.leftCols(9);
   for (Eigen::Index i = 0; i < 9; ++i) obs.target.col(i) = first9.col((i + 1) % 9);
-  obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
   const SnoopResult res = snoop(obs);
   EXPECT_FALSE(res.usable);
   EXPECT_LE(res.removals.size(), 2u);  // floor(0.2 * 12)
-  EXPECT_NE(res.reason.find("correspondences are probably wrong"), std::string::npos)
-      << res.reason;
+  EXPECT_NE(res.reason.find("correspondences are probably wrong"), std::string::npos) << res.reason;
   ASSERT_GE(res.still_rejected, 0);
   EXPECT_FALSE(res.kept.empty());
   // With the limit lifted it removes far more points than a fifth: the limit is what stops it.
@@ -174,22 +175,16 @@ TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
 // too few to tell the next "blunder" from noise. Snooping fails rather than answer with the
 // rejected point kept.
 TEST(Snoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
-  std::mt19937_64 rng(9012);
   const Eigen::Index n = 4;
   const double sigma = 0.01;
-  const Scene sc = make_scene(rng, n);
-  Observations obs;
-  obs.source = sc.source;
-  obs.target = add_noise(rng, sc.clean_target, sigma);
+  Observations obs = noisy_observations(9012, n, sigma);
   obs.target.col(2) += Eigen::Vector3d(0.0, 0.0, 50.0 * sigma);
-  obs.weights = Eigen::VectorXd::Constant(n, 1.0 / (sigma * sigma));
   SnoopOptions options;
   options.max_removed_fraction = 1.0;  // isolate the redundancy rule
   const SnoopResult res = snoop(obs, options);
   ASSERT_FALSE(res.usable);
   EXPECT_TRUE(res.removals.empty());
-  EXPECT_NE(res.reason.find("would leave a redundancy of 2 (at least 3 needed)"),
-            std::string::npos)
+  EXPECT_NE(res.reason.find("would leave a redundancy of 2 (at least 3 needed)"), std::string::npos)
       << res.reason;
   EXPECT_GE(res.still_rejected, 0);
   // The default fraction limit (floor(0.2 * 4) = 0 removals) refuses it too.

@@ -246,8 +246,8 @@ TEST_F(TransformFileTest, ReadMissingFileNamesPath) {
 TEST_F(TransformFileTest, NulByteIsRefusedWithItsPlace) {
   std::string text = similarity_json();
   text += std::string("\0{\"scale\": 5}", 13);
-  EXPECT_THAT(error_of(text), HasSubstr("NUL byte (byte offset " +
-                                        std::to_string(similarity_json().size()) + ")"));
+  EXPECT_THAT(error_of(text),
+              HasSubstr("NUL byte (byte offset " + std::to_string(similarity_json().size()) + ")"));
 }
 
 TEST_F(TransformFileTest, DuplicateKeyIsRefused) {

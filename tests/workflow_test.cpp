@@ -236,7 +236,7 @@ TEST(Workflow, UnitsAreNamedAndParsed) {
   EXPECT_EQ(length_unit_from_name("usft"), LengthUnit::kUsSurveyFoot);
   EXPECT_EQ(length_unit_from_name("ft"), LengthUnit::kFoot);
   EXPECT_EQ(length_unit_from_name("m"), LengthUnit::kMetre);
-  EXPECT_FALSE(length_unit_from_name("units").has_value());  // "unknown" is not a choice
+  EXPECT_FALSE(length_unit_from_name("units").has_value());   // "unknown" is not a choice
   EXPECT_EQ(length_unit_from_name("M"), LengthUnit::kMetre);  // case-insensitive, as in headers
   EXPECT_FALSE(length_unit_from_name("yd").has_value());
   EXPECT_STREQ(length_unit_name(LengthUnit::kUnknown), "units");

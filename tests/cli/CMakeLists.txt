@@ -298,9 +298,9 @@ foreach(sig KILL TERM INT)
   set_tests_properties(cli.interrupt.${sig} PROPERTIES LABELS cli TIMEOUT 30
     FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
 endforeach()
-# SIGTERM / SIGINT also remove the temporary (atomic_file.hpp's remove_pending_temporaries);
-# the other signals are in outputs.cmake.
-foreach(sig TERM INT)
+# Every terminating signal removes the temporary (atomic_file.hpp's remove_pending_temporaries;
+# issue 13 item 12); SIGXFSZ is ignored instead (outputs.cmake, outputs.file_size_limit).
+foreach(sig TERM INT HUP QUIT PIPE USR1 USR2 ALRM)
   add_test(NAME cli.interrupt.${sig}.cleanup
     COMMAND ${GEORIENT_BASH} ${_src}/interrupt.sh ${_bin} ${_tl} ${_gen}/big_2m.ply
     ${_work}/cleanup ${sig} --require-cleanup)

@@ -62,15 +62,8 @@ foreach(c enospc dev_null dev_full)
     FIXTURES_REQUIRED cli_inputs)
 endforeach()
 
-# Item 12: every terminating signal removes the temporaries (interrupt.sh, as TERM and INT);
-# SIGXFSZ is ignored so that the write fails with EFBIG and is reported like a full disk.
-foreach(sig HUP QUIT PIPE USR1 USR2 ALRM)
-  add_test(NAME cli.interrupt.${sig}.cleanup
-    COMMAND ${GEORIENT_BASH} ${_src}/interrupt.sh ${_bin} ${_tl} ${_gen}/big_2m.ply
-    ${_work}/cleanup ${sig} --require-cleanup)
-  set_tests_properties(cli.interrupt.${sig}.cleanup PROPERTIES LABELS cli TIMEOUT 30
-    FIXTURES_REQUIRED cli_inputs RUN_SERIAL TRUE)
-endforeach()
+# Item 12: the terminating signals are in CMakeLists.txt's interrupt loop; SIGXFSZ is ignored so
+# that the write fails with EFBIG and is reported like a full disk.
 cli_case(outputs.file_size_limit ARGS --exit 1 --unchanged ${_work}/outputs_xfsz/out.ply
   --no-temp ${_work}/outputs_xfsz --stderr [=[out\.ply.*File too large]=]
   -- ${GEORIENT_BASH} -c "ulimit -f 1000 && exec '${_bin}' apply '${_tl}' '${_gen}/big_2m.ply' '${_work}/outputs_xfsz/out.ply'")

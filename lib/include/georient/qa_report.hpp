@@ -21,8 +21,8 @@
 //   * two scale bars (map distance; residual length at F) and a north arrow (grid north for a
 //     grid fit, +y for a local fit).
 //   Lengths are in the report's unit (SolveReport::unit: metres, feet, US survey feet or
-//   "units"); geometry is a uniform scale k (pixels per unit) with y flipped: x_px = x0 + k (E - E0),
-//   y_px = y0 - k (N - N0). Elements carry classes (point, arrow, label, ...) and data-id
+//   "units"); geometry is a uniform scale k (pixels per unit) with y flipped: x_px = x0 + k (E -
+//   E0), y_px = y0 - k (N - N0). Elements carry classes (point, arrow, label, ...) and data-id
 //   attributes so that the map can be checked by machine (tests/qa_report_test.cpp does).
 //
 // GeoJSON (RFC 7946): a FeatureCollection of Point features, positions [longitude, latitude,
