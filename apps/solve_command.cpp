@@ -8,6 +8,7 @@
 #include "georient/closed_form.hpp"
 #include "georient/error.hpp"
 #include "georient/qa_report.hpp"
+#include "georient/report.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient::cli {

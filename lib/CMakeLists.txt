@@ -1,8 +1,10 @@
-# The georient library, in layers with one direction of dependency:
+# The georient library, in layers with one direction of dependency (docs/ARCHITECTURE.md):
 #   core (value types, moments, closed forms) -> refine (Ceres), icp (nanoflann)
 #   core -> geodesy (GeographicLib: frames, coordinate files); core -> io (point clouds,
-#   atomic files, transform files, Helmert); both -> workflow (the solve/apply jobs)
-# Each layer is its own target, so a layer cannot reach up; georient::georient links them all.
+#   atomic files, transform files, Helmert); these -> workflow (the solve/apply jobs)
+#   -> report (text, JSON, HTML, SVG, GeoJSON) -> batch
+# Each layer is its own target and its own folder src/<layer>/, so a layer cannot reach up;
+# georient::georient links them all.
 # Public headers live in include/georient/ and include no Ceres or GeographicLib header.
 
 # georient_module(NAME SOURCES src... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
@@ -28,46 +30,47 @@ configure_file(include/georient/version.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/georient/version.hpp @ONLY)
 
 georient_module(georient_core
-  SOURCES src/transform.cpp src/moments.cpp src/moments_kernels.cpp src/closed_form.cpp
-    src/closed_form_lorusso.cpp src/closed_form_makovetskii.cpp
+  SOURCES src/core/transform.cpp src/core/moments.cpp src/core/moments_kernels.cpp
+    src/core/closed_form.cpp src/core/closed_form_lorusso.cpp src/core/closed_form_makovetskii.cpp
   PUBLIC_DEPS Eigen3::Eigen)
 target_include_directories(georient_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 
-# (further modules are added below by their owners, one call each)
+# Nearest-neighbour registration of clouds without correspondences (nanoflann).
+georient_module(georient_icp SOURCES src/icp/icp.cpp
+  PUBLIC_DEPS georient_core PRIVATE_DEPS nanoflann::nanoflann)
 
-georient_module(georient_icp SOURCES src/icp.cpp PUBLIC_DEPS georient_core PRIVATE_DEPS nanoflann::nanoflann)
-
+# Files that are not survey coordinates: point clouds, transform files, atomic outputs, Helmert.
 georient_module(georient_io
-  SOURCES src/atomic_file.cpp src/point_cloud.cpp src/transform_file.cpp src/helmert.cpp
+  SOURCES src/io/atomic_file.cpp src/io/point_cloud.cpp src/io/transform_file.cpp
+    src/io/helmert.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
-georient_module(georient_geodesy SOURCES src/geodesy.cpp src/coordinate_file.cpp
+# Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
+georient_module(georient_geodesy SOURCES src/geodesy/geodesy.cpp src/geodesy/coordinate_file.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib)
 
+# Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
 georient_module(georient_refine
-  SOURCES src/adjustment_statistics.cpp src/refine.cpp src/robust.cpp
+  SOURCES src/refine/adjustment_statistics.cpp src/refine/refine.cpp src/refine/robust.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS Ceres::ceres)
 
-# The jobs behind the command line (solve, apply): top layer, above geodesy and io.
+# The jobs behind the command line: solve, apply (clouds, coordinate files streamed).
 georient_module(georient_workflow
-  SOURCES src/workflow.cpp src/report.cpp src/cloud_map.cpp
+  SOURCES src/workflow/workflow.cpp src/workflow/cloud_map.cpp src/workflow/apply_coordinates.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 
-# Batch processing: many solve jobs from a manifest, on a thread pool (batch.hpp).
-georient_module(georient_batch SOURCES src/batch.cpp
-  PUBLIC_DEPS georient_workflow PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
-find_package(Threads REQUIRED)
-target_link_libraries(georient_batch PRIVATE Threads::Threads)
-
-# Survey QA outputs of a solve: HTML report, residual vector map (SVG), GeoJSON (qa_report.hpp).
-georient_module(georient_qa SOURCES src/qa_report.cpp
+# What a solve job prints and writes: text and JSON reports (report.hpp), HTML report, residual
+# vector map (SVG), GeoJSON (qa_report.hpp).
+georient_module(georient_report SOURCES src/report/report.cpp src/report/qa_report.cpp
   PUBLIC_DEPS georient_workflow PRIVATE_DEPS georient_geodesy fmt::fmt nlohmann_json::nlohmann_json)
 
-# Files from other tools: streaming apply of coordinate files, frame and zone hints.
-georient_module(georient_files SOURCES src/apply_coordinates.cpp
-  PUBLIC_DEPS georient_workflow georient_geodesy)
+# Batch processing: many solve jobs from a manifest, on a thread pool (batch.hpp).
+georient_module(georient_batch SOURCES src/batch/batch.cpp
+  PUBLIC_DEPS georient_workflow georient_report PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+find_package(Threads REQUIRED)
+target_link_libraries(georient_batch PRIVATE Threads::Threads)
 
 # The umbrella target users link: georient::georient.
 get_property(_modules GLOBAL PROPERTY GEORIENT_MODULES)

@@ -30,7 +30,7 @@ run_cppcheck=1
 if [ ${#files[@]} -gt 0 ]; then
   run_cppcheck=0
 else
-  mapfile -t files < <(ls lib/src/*.cpp apps/*.cpp tools/*.cpp fuzz/*.cpp)
+  mapfile -t files < <(ls lib/src/*/*.cpp apps/*.cpp tools/*.cpp fuzz/*.cpp)
   if [ $all -eq 1 ]; then
     mapfile -t -O ${#files[@]} files < <(find tests bench -name '*.cpp' | sort)
   fi

@@ -30,6 +30,7 @@
 #include "georient/coordinate_file.hpp"
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
+#include "georient/report.hpp"
 #include "georient/version.hpp"
 #include "georient/workflow.hpp"
 

@@ -8,6 +8,7 @@
 
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
+#include "georient/report.hpp"
 #include "georient/workflow.hpp"
 #include "test_util.hpp"
 

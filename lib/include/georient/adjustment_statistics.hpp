@@ -43,6 +43,7 @@
 //
 // Failure modes: too few points for the redundancy (r <= 0) or a singular normal matrix (collinear
 // control) give `usable == false` with a reason; a non-positive-definite covariance throws Error.
+// Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -5,6 +5,7 @@
 // same "file:line: cause" errors) a chunk of records at a time; each chunk is mapped with
 // apply_transform (workflow.hpp) and written before the next is read. Memory: the chunk, plus
 // the reader's duplicate-id check (11-23 bytes per point for a regular file).
+// Layer: workflow (target georient_workflow, sources in lib/src/workflow/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <cstddef>

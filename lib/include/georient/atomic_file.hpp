@@ -52,6 +52,7 @@
 //
 // After the renames each directory is fsync()ed too (best effort), so the new names survive a
 // crash.
+// Layer: io (target georient_io, sources in lib/src/io/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <memory>

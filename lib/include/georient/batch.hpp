@@ -42,6 +42,7 @@
 //
 // Thread safety: run_batch() calls the progress callback from worker threads, one call at a time
 // (serialised by a mutex). The library has no global state besides atomic_file.hpp's registry.
+// Layer: batch (target georient_batch, sources in lib/src/batch/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <cstddef>

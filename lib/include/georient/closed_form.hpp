@@ -32,6 +32,7 @@
 // own decomposition; inner loops (RANSAC hypotheses, ICP iterations) should set
 // SolveOptions::diagnostics = false, which gives the same status, reason and transform without
 // them (docs/PERFORMANCE.md has the measured times).
+// Layer: core (target georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -14,6 +14,7 @@
 // A normal keeps its length (unit stays unit, zero stays zero). Normals in geodetic coordinates
 // (lat, lon in degrees) have no metric meaning: a cloud with normals and a geodetic source or
 // output frame is refused.
+// Layer: workflow (target georient_workflow, sources in lib/src/workflow/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -97,6 +97,7 @@
 // the duplicate-id check, which for a regular file keeps only a 64-bit hash per id (an open-
 // addressing table at most 70 % full: 11-23 bytes per point) and confirms a hash match exactly by
 // re-reading the file up to that line; for a stream or a FIFO it keeps the ids themselves.
+// Layer: geodesy (target georient_geodesy, sources in lib/src/geodesy/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <istream>

@@ -7,6 +7,7 @@
 //    is a normal result carrying a georient::Status and a human-readable reason.
 // Input/output code (file readers) also throws georient::Error, with the file name, line number
 // and the cause in the message, because for a file the caller cannot check beforehand.
+// Layer: core (target georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <stdexcept>

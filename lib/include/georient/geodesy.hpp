@@ -40,6 +40,7 @@
 //   TransverseMercator (and so UTM): 5 nm within 3900 km of the central meridian, which covers
 //   the whole allowed UTM range. PolarStereographic: exact formulas, rounding-level errors.
 //   ENU: a subtraction of ECEF coordinates and an exact rotation; error ~1e-9 m at ECEF magnitude.
+// Layer: geodesy (target georient_geodesy, sources in lib/src/geodesy/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <string>

@@ -36,6 +36,7 @@
 // parameter in the shortest form that round-trips, so PROJ sees exactly our doubles. The test
 // compares PROJ's `cct` output with SimilarityTransform at ECEF points to 1e-6 m.
 // Valid range: any proper rotation (|ry| < 90 degrees for a unique decomposition), scale > 0.
+// Layer: io (target georient_io, sources in lib/src/io/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <string>

@@ -28,6 +28,7 @@
 // Accuracy: on exactly overlapping clouds inside the basin of attraction the iteration reaches
 // the closed form's own accuracy (~1e-12 relative) once every point has found its true partner.
 // Cost per iteration: N k-d tree queries (O(N log M)) and one closed-form solve (O(N)).
+// Layer: icp (target georient_icp, sources in lib/src/icp/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -29,6 +29,7 @@
 // and for arrays with an outer stride other than 3, else a portable two-lane loop. All give the
 // sums of the scalar reference loop (detail::MomentsKernel::kScalar) to rounding; the tests check
 // that, and docs/PERFORMANCE.md has their measured times.
+// Layer: core (target georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -75,6 +75,7 @@
 // number`, `f.xyz:9: 2 columns, expected 4 as on line 3`, `f.ply: bad PLY header line 5: ...`,
 // `f.ply: truncated: vertex 1234 of 5000 (byte offset 37290, ...)`, `f.ply: vertex 17 (byte
 // offset 1288): property "y" is nan, not a finite number`, `f.pcd:14: point 3: ...`.
+// Layer: io (target georient_io, sources in lib/src/io/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <cstdint>

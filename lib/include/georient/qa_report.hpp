@@ -38,6 +38,7 @@
 // Failure: all text is escaped (ids may hold <, &, quotes). A report whose solve did not succeed
 // renders its status and reason (map without points, GeoJSON with no features); geojson() throws
 // georient::Error for a local (not Earth-tied) fit, which has no WGS84 coordinates.
+// Layer: report (target georient_report, sources in lib/src/report/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <string>

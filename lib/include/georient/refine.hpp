@@ -42,6 +42,7 @@
 // parameters to ~sqrt(eps) = 1.5e-8 of their standard deviations (Ceres accepts steps by comparing
 // rounded costs); with isotropic weights the optimum equals the SO(3)/Umeyama closed forms to
 // rounding (tests/refine_test.cpp). UTM/ECEF coordinates lose nothing beyond the ulp of t itself.
+// Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -23,6 +23,7 @@
 //
 // Failure: too few points or data that cannot determine a transform give a result with
 // usable == false and a reason. Error for caller bugs (bad options, mismatched sizes).
+// Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -21,6 +21,7 @@
 //
 // Unit quaternions are Hamilton quaternions (w, x, y, z) as Eigen::Quaterniond, reported with
 // w >= 0 (q and -q are the same rotation).
+// Layer: core (target georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -52,6 +52,7 @@
 // most kMaxTransformFileBytes (1 MiB; a real file is under 1 KiB): a larger file, or a device or
 // FIFO that delivers more (/dev/zero), is refused with `t.json: larger than 1048576 bytes (1 MiB),
 // the limit for a transform file` after reading at most that much.
+// Layer: io (target georient_io, sources in lib/src/io/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <cstddef>

@@ -22,6 +22,7 @@
 //
 // Errors: unreadable or inconsistent input throws georient::Error (file, line, cause); data that
 // cannot determine the transform returns a report whose estimate is not usable (status, reason).
+// Layer: workflow (target georient_workflow, sources in lib/src/workflow/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <cstdint>
@@ -222,19 +223,6 @@ SolveReport run_solve(const SolveRequest& request);
 
 /// The transform file `apply` reads: model frame -> fit frame (-> control frame).
 TransformFile make_transform_file(const SolveReport& report);
-
-/// Human-readable report (what `georient solve` prints).
-std::string format_text_report(const SolveReport& report);
-
-/// JSON report; schema documented in docs/JSON_REPORT.md ("georient_report": 2).
-std::string format_json_report(const SolveReport& report);
-
-/// The same JSON report written to `out` record by record (byte-identical to
-/// format_json_report), so that a report of millions of points needs no tree in memory.
-void write_json_report(std::ostream& out, const SolveReport& report);
-
-/// The same text report written to `out` (byte-identical to format_text_report).
-void write_text_report(std::ostream& out, const SolveReport& report);
 
 /// "m", "ft", "usft" or "units": the unit name the reports print for lengths in the fit frame.
 inline const char* unit_name(const SolveReport& report) { return length_unit_name(report.unit); }

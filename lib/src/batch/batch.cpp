@@ -26,6 +26,7 @@
 
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
+#include "georient/report.hpp"
 #include "georient/version.hpp"
 
 namespace georient {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "georient/helmert.hpp"
+#include "georient/report.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient {
