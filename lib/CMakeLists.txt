@@ -40,10 +40,12 @@ target_include_directories(georient_core PUBLIC
 georient_module(georient_icp SOURCES src/icp/icp.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nanoflann::nanoflann)
 
-# Files that are not survey coordinates: point clouds, transform files, atomic outputs, Helmert.
+# Files that are not survey coordinates: point clouds, transform files, atomic outputs, Helmert,
+# camera models (COLMAP, Bundler, exterior-orientation tables).
 georient_module(georient_io
   SOURCES src/io/atomic_file.cpp src/io/point_cloud.cpp src/io/transform_file.cpp
-    src/io/helmert.cpp
+    src/io/helmert.cpp src/io/camera_model.cpp src/io/colmap.cpp src/io/bundler.cpp
+    src/io/eo_table.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
@@ -58,6 +60,7 @@ georient_module(georient_refine
 # The jobs behind the command line: solve, apply (clouds, coordinate files streamed).
 georient_module(georient_workflow
   SOURCES src/workflow/workflow.cpp src/workflow/cloud_map.cpp src/workflow/apply_coordinates.cpp
+    src/workflow/pose_map.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 

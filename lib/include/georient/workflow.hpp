@@ -81,6 +81,9 @@ struct AdjustmentRequest {
 /// Everything `georient solve` needs.
 struct SolveRequest {
   std::string model_path;
+  /// The model's points when already read (a camera model's centres, pose_map.hpp's
+  /// camera_centres()): then model_path only names them and model_read is unused.
+  std::optional<CoordinateFile> model_points;
   std::string control_path;
   Frame model_frame = Frame::local();
   Frame control_frame = Frame::local();

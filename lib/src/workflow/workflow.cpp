@@ -294,8 +294,10 @@ SolveReport run_solve(const SolveRequest& req) {
   // before the fit, so a million-point job does not hold every point twice (issue 13 item 7).
   std::set<std::string> checks;
   Matched matched = [&] {
-    const CoordinateFile model =
-        read_coordinate_file(req.model_path, req.model_frame, req.model_read);
+    const CoordinateFile model = req.model_points ? *req.model_points
+                                                  : read_coordinate_file(req.model_path,
+                                                                         req.model_frame,
+                                                                         req.model_read);
     const CoordinateFile control =
         read_coordinate_file(req.control_path, req.control_frame, req.control_read);
     Matched m = match_by_id(model, control);
