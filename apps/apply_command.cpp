@@ -12,6 +12,7 @@
 #include "georient/cloud_map.hpp"
 #include "georient/error.hpp"
 #include "georient/point_cloud.hpp"
+#include "georient/pose_map.hpp"
 #include "georient/transform_file.hpp"
 #include "georient/workflow.hpp"
 
@@ -36,13 +37,18 @@ void add_options(CLI::App& app, ApplyArgs& a) {
   s->add_option("--to", a.to,
                 "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N");
   s->add_option("--input-type", a.input_type,
-                "auto (clouds: PLY and PCD by their first bytes, and .ply .pcd .xyz .pts "
-                "files; else coordinates; LAS is refused), coordinates, cloud");
+                "auto (camera models: a COLMAP folder, bundle.out, an exterior-orientation table "
+                "by its header; clouds: PLY and PCD by their first bytes, and .ply .pcd .xyz .pts "
+                "files; else coordinates; LAS is refused), coordinates, cloud, model, "
+                "colmap-text, colmap-bin, bundler, pix4d, metashape, eo-csv");
   s->add_option("--output-type", a.output_type,
                 "Point-cloud output format (default: from the output's extension: .ply keeps a PLY "
                 "input's encoding, else binary little endian; .pcd keeps a PCD input's, else "
                 "binary; .xyz .txt .pts text; .csv comma-separated text): text, csv, ply_ascii, "
-                "ply_binary_little_endian, ply_binary_big_endian, pcd_ascii, pcd_binary");
+                "ply_binary_little_endian, ply_binary_big_endian, pcd_ascii, pcd_binary. Camera "
+                "models (default: a folder is COLMAP in the input's encoding, .out Bundler, .txt "
+                "and .csv the input's table or pix4d / eo-csv): colmap-text, colmap-bin, bundler, "
+                "pix4d, metashape, eo-csv");
   add_read_options(*s, a.read, "--columns");
   s->add_option("--decimals", a.decimals,
                 "Coordinate outputs: fixed decimals for lengths (lat/lon get N+5); default: the "
@@ -128,9 +134,52 @@ Frame file_frame(const std::string& spec, const std::string& path, const char* k
   }
 }
 
+// A camera model (pose_map.hpp) by --input-type or, for auto, by what the input is; nullopt for
+// coordinates and clouds. Coordinate-reader options ask for a coordinate file.
+std::optional<std::optional<CameraModelFormat>> camera_model_input(const ApplyArgs& a) {
+  if (a.input_type == "model") return std::optional<CameraModelFormat>();
+  if (const auto f = camera_model_format_from_name(a.input_type)) return f;
+  if (a.input_type != "auto" || !a.read.columns.empty() || !a.read.ignore_columns.empty()) {
+    return std::nullopt;
+  }
+  if (const auto f = detect_camera_model(a.input)) return f;
+  return std::nullopt;
+}
+
+int run_camera_model(const ApplyArgs& a, std::optional<CameraModelFormat> format) {
+  std::optional<CameraModelFormat> out_format;
+  if (!a.output_type.empty()) {
+    out_format = camera_model_format_from_name(a.output_type);
+    if (!out_format) {
+      throw UsageError("--output-type " + a.output_type +
+                       ": not a camera-model format (colmap-text, colmap-bin, bundler, pix4d, "
+                       "metashape, eo-csv)");
+    }
+  }
+  if (a.decimals >= 0 || a.read.decimal_comma || !a.read.columns.empty()) {
+    throw UsageError(a.input +
+                     " is a camera model: --decimals, --decimal-comma and --columns "
+                     "apply to coordinate files");
+  }
+  const TransformFile tf = read_transform_file(a.transform);
+  const Frame out_frame = a.to.empty() ? file_frame(tf.target_frame, a.transform, "target_frame")
+                                       : frame_option(a.to, "--to");
+  const CameraModelApplyResult r =
+      apply_to_camera_model(tf, a.transform, out_frame, a.input, a.output, format, out_format);
+  std::cout << "georient apply: " << r.summary.images << " cameras, " << r.summary.points
+            << " points -> " << a.output << " (" << to_string(out_frame) << ", "
+            << camera_model_format_name(r.output_format) << ")";
+  if (r.summary.unposed > 0) std::cout << "; " << r.summary.unposed << " unposed cameras copied";
+  if (r.summary.grid) std::cout << "; orientations relative to grid north";
+  std::cout << "\n";
+  return kExitOk;
+}
+
 int run(const ApplyArgs& a) {
   check_outputs({{"the transform", a.transform}, {"the input", a.input}},
                 {{"the output", a.output}}, false);
+  // Camera models first: one branch into the library (pose_map.hpp).
+  if (const auto model = camera_model_input(a)) return run_camera_model(a, *model);
   // Usage errors first, before anything is read: an output type no writer exists for.
   const std::string out_extension = lower_extension(a.output);
   if (a.output_type.empty() && (out_extension == "las" || out_extension == "laz")) {

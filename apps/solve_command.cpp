@@ -7,6 +7,7 @@
 #include "georient/atomic_file.hpp"
 #include "georient/closed_form.hpp"
 #include "georient/error.hpp"
+#include "georient/pose_map.hpp"
 #include "georient/qa_report.hpp"
 #include "georient/report.hpp"
 #include "georient/workflow.hpp"
@@ -14,13 +15,17 @@
 namespace georient::cli {
 namespace {
 
+// RANSAC's default inlier threshold for camera centres against camera GNSS (metres): a few
+// sigma of a drone's stand-alone GNSS; RTK blocks want --robust 0.1.
+constexpr double kCameraRansacThresholdM = 5.0;
+
 struct SolveArgs {
   std::string model, control, model_frame = "local", control_frame = "local";
   std::string fit_frame = "auto", kind = "similarity", method, scale = "umeyama", weights = "unit";
   std::vector<std::string> check;
   std::string json_out, transform_out, html_out, svg_out, geojson_out;
   bool quiet = false;
-  bool refine = false, snoop = false, loo = false;
+  bool refine = false, snoop = false, loo = false, no_robust = false;
   double robust = 0.0, sigma = 0.0, alpha = 0.001;
   std::string loss = "squared";
   std::string units;
@@ -32,7 +37,10 @@ struct SolveArgs {
 void add_options(CLI::App& app, SolveArgs& a) {
   CLI::App* s = app.add_subcommand(
       "solve", "Georeference a model on surveyed control: transform, residuals, diagnostics.");
-  s->add_option("model", a.model, "Model (source) coordinate file: id and three coordinates")
+  s->add_option("model", a.model,
+                "Model (source): a coordinate file (id and three coordinates), or a camera model "
+                "(COLMAP folder, exterior-orientation table) whose camera centres are matched to "
+                "the control by image name")
       ->required();
   s->add_option("control", a.control, "Control (target) coordinate file, surveyed")->required();
   s->add_option("--model-frame", a.model_frame, "Frame of the model file (default local)");
@@ -71,6 +79,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
   a.robust_option = s->add_option(
       "--robust", a.robust,
       "RANSAC with this inlier threshold in metres (> 0), then an adjustment on the inliers");
+  s->add_flag("--no-robust", a.no_robust,
+              "A camera model as the model: no RANSAC (by default it runs with a 5 m threshold, "
+              "for camera GNSS with outliers)");
   s->add_option("--loss", a.loss,
                 "Robust loss of the adjustment: squared, huber:SCALE_M or cauchy:SCALE_M");
   s->add_option("--alpha", a.alpha, "Significance of each w-test (default 0.001: |w| > 3.29)");
@@ -207,6 +218,22 @@ int run(const SolveArgs& a) {
   }
   if (robust && a.snoop) throw UsageError("--robust and --snoop are alternatives");
   if (robust) adj.ransac_threshold_m = a.robust;
+  if (robust && a.no_robust) throw UsageError("--robust and --no-robust are alternatives");
+  // A camera model as the source: its centres, matched by image name; RANSAC by default.
+  if (a.model_columns.empty() && a.read.ignore_columns.empty()) {
+    // A plain CSV with omega, phi, kappa stays a coordinate file here (its reader asks for
+    // --ignore-columns): only unambiguous camera models switch solve to cameras.
+    const auto format = detect_camera_model(a.model);
+    if (format && *format != CameraModelFormat::kEoCsv) {
+      if (*format == CameraModelFormat::kBundler) {
+        throw UsageError(a.model +
+                         ": a bundle.out has no image names to match the control by "
+                         "(they are in list.txt); convert it to COLMAP first");
+      }
+      q.model_points = camera_centres(read_camera_model(a.model, *format), q.model_frame);
+      if (!robust && !a.snoop && !a.no_robust) adj.ransac_threshold_m = kCameraRansacThresholdM;
+    }
+  }
   if (a.sigma < 0.0) throw UsageError("--sigma: must be positive");
   if (a.sigma > 0.0) adj.apriori_sigma_m = a.sigma;
   if (!(a.alpha > 0.0 && a.alpha < 0.5)) throw UsageError("--alpha: must be in (0, 0.5)");
