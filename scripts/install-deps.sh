@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Install the Debian packages georient needs to build and test, skipping those already present.
 # Idempotent: when everything is installed it prints nothing and touches no package list.
-#   scripts/install-deps.sh                the build and the normal tests
+#   scripts/install-deps.sh                the build and the normal tests (colmap is test-only:
+#                                          the COLMAP interop cases, which skip with a message
+#                                          where it is missing)
 #   scripts/install-deps.sh --sanitizers   also clang and its sanitizer/libFuzzer runtimes, for
 #                                          scripts/sanitize.sh and scripts/fuzz.sh (setup.sh test)
 set -euo pipefail
@@ -12,6 +14,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   proj-bin
+  colmap
 )
 case "${1:-}" in
   --sanitizers) packages+=(clang libclang-rt-14-dev) ;;
