@@ -219,21 +219,6 @@ int run(const SolveArgs& a) {
   if (robust && a.snoop) throw UsageError("--robust and --snoop are alternatives");
   if (robust) adj.ransac_threshold_m = a.robust;
   if (robust && a.no_robust) throw UsageError("--robust and --no-robust are alternatives");
-  // A camera model as the source: its centres, matched by image name; RANSAC by default.
-  if (a.model_columns.empty() && a.read.ignore_columns.empty()) {
-    // A plain CSV with omega, phi, kappa stays a coordinate file here (its reader asks for
-    // --ignore-columns): only unambiguous camera models switch solve to cameras.
-    const auto format = detect_camera_model(a.model);
-    if (format && *format != CameraModelFormat::kEoCsv) {
-      if (*format == CameraModelFormat::kBundler) {
-        throw UsageError(a.model +
-                         ": a bundle.out has no image names to match the control by "
-                         "(they are in list.txt); convert it to COLMAP first");
-      }
-      q.model_points = camera_centres(read_camera_model(a.model, *format), q.model_frame);
-      if (!robust && !a.snoop && !a.no_robust) adj.ransac_threshold_m = kCameraRansacThresholdM;
-    }
-  }
   if (a.sigma < 0.0) throw UsageError("--sigma: must be positive");
   if (a.sigma > 0.0) adj.apriori_sigma_m = a.sigma;
   if (!(a.alpha > 0.0 && a.alpha < 0.5)) throw UsageError("--alpha: must be in (0, 0.5)");
@@ -270,6 +255,23 @@ int run(const SolveArgs& a) {
                      " but the control frame is 'local'");
   }
 
+  // Last, after every usage check: a camera model as the source: its centres, matched by image
+  // name; RANSAC by default.
+  if (a.model_columns.empty() && a.read.ignore_columns.empty()) {
+    // A plain CSV with omega, phi, kappa stays a coordinate file here (its reader asks for
+    // --ignore-columns): only unambiguous camera models switch solve to cameras.
+    const auto format = detect_camera_model(a.model);
+    if (format && *format != CameraModelFormat::kEoCsv) {
+      if (*format == CameraModelFormat::kBundler) {
+        throw UsageError(a.model +
+                         ": a bundle.out has no image names to match the control by "
+                         "(they are in list.txt); convert it to COLMAP first");
+      }
+      q.model_points = camera_centres(read_camera_model(a.model, *format), q.model_frame);
+      if (!robust && !a.snoop && !a.no_robust)
+        q.adjustment.ransac_threshold_m = kCameraRansacThresholdM;
+    }
+  }
   const SolveReport report = run_solve(q);
   std::string transform_json;
   if (report.ok() && !a.transform_out.empty()) {

@@ -194,7 +194,6 @@ TEST_F(CameraModelTest, TransformKeepsReprojectionsAndMapsPoses) {
   const SimilarityTransform t = test_similarity({1200.0, -3400.0, 410.0});
   CameraModel m = truth;
   transform_camera_model(m, t);
-  write_camera_model(m, path("out"), CameraModelFormat::kColmapText);
   for (const CameraModelFormat f :
        {CameraModelFormat::kColmapText, CameraModelFormat::kColmapBinary}) {
     const CameraModel& in = m;
