@@ -6,6 +6,8 @@
 #include <GeographicLib/TransverseMercator.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -394,6 +396,35 @@ TEST_F(CameraModelTest, RefusalsAndErrors) {
       camera_model_conversion_refused(CameraModelFormat::kEoCsv, CameraModelFormat::kColmapText));
   EXPECT_THROW(camera_model_output_format(CameraModelFormat::kPix4dEo, path("x/"), std::nullopt),
                RequestError);
+}
+
+// Detection reads regular files only: a FIFO is never opened (it would block here, and a
+// sniff would eat input that its real reader needs).
+TEST_F(CameraModelTest, DetectionLeavesFifosAlone) {
+  ASSERT_EQ(::mkfifo(path("fifo").c_str(), 0600), 0);
+  EXPECT_FALSE(detect_camera_model(path("fifo")));
+  // A coordinate file is not a camera model; a plain table with the angles is.
+  put(path("coords.csv"), "id,x,y,z\nA,1,2,3\n");
+  EXPECT_FALSE(detect_camera_model(path("coords.csv")));
+  put(path("eo.csv"), "name;E;N;H;Omega;Phi;Kappa\nA;1;2;3;0;0;0\n");
+  EXPECT_EQ(detect_camera_model(path("eo.csv")), CameraModelFormat::kEoCsv);
+  const CameraModel m = read_camera_model(path("eo.csv"));
+  write_camera_model(m, path("eo2.csv"), CameraModelFormat::kEoCsv);
+  EXPECT_THAT(slurp(path("eo2.csv")),
+              ::testing::HasSubstr("name;E;N;H;Omega;Phi;Kappa\nA;1;2;3;0;0;0\n"));
+  // A header naming the angles and an unknown column is an error naming the column.
+  put(path("eo_bad.csv"), "name,x,y,z,omega,phi,kappa,roll\nA,1,2,3,0,0,0,0\n");
+  EXPECT_THAT(
+      [&] { read_camera_model(path("eo_bad.csv"), CameraModelFormat::kEoCsv); },
+      ::testing::ThrowsMessage<Error>(::testing::HasSubstr("eo_bad.csv:1: column 8 (\"roll\")")));
+  // COLMAP text cannot hold a name with a blank (COLMAP's reader cuts it): refused.
+  std::mt19937_64 rng(12);
+  CameraModel c = make_block(rng, {0, 0, 0});
+  c.images[2].name = "DJI 0003.JPG";
+  EXPECT_THAT([&] { write_camera_model(c, path("blank"), CameraModelFormat::kColmapText); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("has blanks")));
+  write_camera_model(c, path("blank_bin"), CameraModelFormat::kColmapBinary);  // binary can
+  EXPECT_EQ(read_camera_model(path("blank_bin")).images[2].name, "DJI 0003.JPG");
 }
 
 // All or none: a COLMAP output whose images.txt cannot be written leaves the old cameras.txt.

@@ -28,9 +28,12 @@
 //    whose matrix agrees with neither; the writer keeps the orientation it read (R^T, the
 //    world-to-camera matrix, for a table written from another format).
 //
-// A model's poses are changed only by transform_camera_model() (pose_map.hpp); reading and
-// writing without a transform keeps every pose (to the last bit in binary; shortest round-trip
-// decimals in text, so text at UTM or ECEF magnitude keeps far better than 1e-4 m).
+// A model's poses are changed only by transform_camera_model() (pose_map.hpp). Poses are held
+// as R_wc and C in double: reading and writing without a transform keeps points, keypoints and
+// intrinsics bit for bit and poses to a few ulp (quaternion -> matrix -> quaternion, tvec -> C ->
+// tvec; camera_model_test measures 1e-12 m and 1e-15 rad). Text numbers are the shortest
+// decimals that read back to the same double, so text at UTM or ECEF magnitude keeps far
+// better than 1e-4 m (1e-8 m measured); binary files hold the doubles.
 //
 // Errors: every reader throws georient::Error "PATH:LINE: cause" for text (the line of the
 // record), "PATH: record N (byte B): cause" for binary, naming what is wrong (a field that is not

@@ -208,16 +208,18 @@ std::optional<CameraModelFormat> detect_camera_model(const std::string& path) {
     if (colmap_folder(path, ".bin")) return CameraModelFormat::kColmapBinary;
     return std::nullopt;
   }
+  // Regular files only: sniffing a FIFO or a device would eat input its real reader needs.
+  if (!is_file(path)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
-  std::string first;
-  std::getline(in, first);
-  if (camera_io::trim(first).rfind("# Bundle file v0.3", 0) == 0) {
+  std::string head(64 * 1024, '\0');  // the first 64 KiB say it: a large file is never read
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  if (camera_io::trim(head.substr(0, head.find('\n'))).rfind("# Bundle file v0.3", 0) == 0) {
     return CameraModelFormat::kBundler;
   }
-  in.close();
   try {
-    return camera_io::sniff_eo_table(path);
+    return camera_io::sniff_eo_table(head, path);
   } catch (const std::exception&) {
     return std::nullopt;
   }

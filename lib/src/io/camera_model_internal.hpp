@@ -47,7 +47,7 @@ std::string bundler_text(const CameraModel& model, const std::vector<std::string
 CameraModel read_eo_table(const std::string& path);
 std::string eo_table_text(const CameraModel& model, CameraModelFormat format,
                           const std::vector<std::string>& comments);
-// Which EO flavour a file's first lines announce; nullopt when none.
-std::optional<CameraModelFormat> sniff_eo_table(const std::string& path);
+// Which EO flavour the first bytes of a file (`head`) announce; nullopt when none.
+std::optional<CameraModelFormat> sniff_eo_table(const std::string& head, const std::string& path);
 
 }  // namespace georient::camera_io

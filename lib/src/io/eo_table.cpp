@@ -129,13 +129,8 @@ std::optional<Header> find_header(std::istream& in, const std::string& path,
 
 }  // namespace
 
-std::optional<CameraModelFormat> sniff_eo_table(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  // Only the first lines: a coordinate file is never read through.
-  std::string head;
-  std::string l;
-  for (int i = 0; i < 64 && std::getline(in, l); ++i) head += l + "\n";
+std::optional<CameraModelFormat> sniff_eo_table(const std::string& head, const std::string& path) {
+  if (head.find('\0') != std::string::npos) return std::nullopt;  // binary: not a table
   std::istringstream s(head);
   const auto h = find_header(s, path, nullptr);
   if (!h) return std::nullopt;
@@ -260,10 +255,11 @@ std::string eo_table_text(const CameraModel& m, CameraModelFormat format,
         (d == ' ' && im.name.find('\t') != std::string::npos)) {
       throw Error("image name \"" + im.name + "\" contains the table's delimiter");
     }
+    // "+ 0.0" below: -0 is written as 0.
     const OmegaPhiKappa opk = patb_angles_from_world_from_camera(im.world_from_camera);
     s << im.name << sep << number(im.centre.x()) << sep << number(im.centre.y()) << sep
-      << number(im.centre.z()) << sep << number(opk.omega / kDeg) << sep << number(opk.phi / kDeg)
-      << sep << number(opk.kappa / kDeg);
+      << number(im.centre.z()) << sep << number(opk.omega / kDeg + 0.0) << sep
+      << number(opk.phi / kDeg + 0.0) << sep << number(opk.kappa / kDeg + 0.0);
     if (format == CameraModelFormat::kMetashapeOpk) {
       const Eigen::Matrix3d patb = im.world_from_camera * opencv_from_patb_flip();
       const Eigen::Matrix3d r = im.matrix_transposed ? Eigen::Matrix3d(patb.transpose()) : patb;
