@@ -1,6 +1,6 @@
 # Camera models (issue 18): solve with camera centres against camera GNSS, apply to COLMAP,
-# EO tables; the refusals. Inputs in good/poses/: an 8-image COLMAP text model (PINHOLE, 25
-# points), the same cameras as a Pix4D table, their GNSS in UTM 32N (s = 2, 30 degrees, one 30 m
+# Bundler, EO tables; the refusals. Inputs in good/poses/: an 8-image COLMAP text model
+# (PINHOLE, 25 points), the same cameras as a Pix4D table, a two-camera bundle.out, their GNSS in UTM 32N (s = 2, 30 degrees, one 30 m
 # outlier: DJI_0005.JPG).
 set(_pg ${_good}/poses)
 set(_pw ${_work}/poses)
@@ -67,3 +67,14 @@ add_test(NAME cli.poses.colmap_reads_output COMMAND ${GEORIENT_BASH} -c
   "command -v colmap >/dev/null || { echo 'colmap not installed: skipped'; exit 77; }; export QT_QPA_PLATFORM=offscreen; rm -rf '${_pw}.cbin' '${_pw}.ctxt' && mkdir -p '${_pw}.cbin' '${_pw}.ctxt' && colmap model_converter --input_path '${_pw}.colmap' --output_path '${_pw}.cbin' --output_type BIN && colmap model_converter --input_path '${_pw}.cbin' --output_path '${_pw}.ctxt' --output_type TXT && colmap model_analyzer --path '${_pw}.cbin' 2>&1 | grep -E 'Registered images: 8' && grep -q DJI_0008 '${_pw}.ctxt/images.txt'")
 set_tests_properties(cli.poses.colmap_reads_output PROPERTIES LABELS cli SKIP_RETURN_CODE 77
   TIMEOUT 60 FIXTURES_REQUIRED "cli_inputs;cli_poses_colmap_out")
+
+# Bundler: a nadir camera (R = I: looks down -z) at (0, 0, 10) and an unreconstructed one (all
+# zeros, copied); transform_local.json is s = 2, t = (100, 200, 300): C' = (100, 200, 320), so
+# t' = -R C' = (-100, -200, -320); the point (1, 2, 0) becomes (102, 204, 300); the view list
+# is kept.
+cli_case(poses.apply_bundler ARGS --exit 0 --stdout "1 cameras, 1 points .*bundler.*1 unposed"
+  --file-regex ${_pw}.bundle.out "^-100 -200 -320$" --file-regex ${_pw}.bundle.out "^102 204 300$"
+  --file-regex ${_pw}.bundle.out "^1 0 5 100 -200$"
+  -- ${_bin} apply ${_good}/transform_local.json ${_pg}/bundle.out ${_pw}.bundle.out)
+cli_case(poses.solve_bundler_refused ARGS --exit 2 --stderr "bundle.out has no image names"
+  -- ${_bin} solve ${_pg}/bundle.out ${_pg}/gnss_utm32n.csv --control-frame utm:32N)
