@@ -1,7 +1,7 @@
 # Camera models (issue 18): solve with camera centres against camera GNSS, apply to COLMAP,
 # Bundler, EO tables; the refusals. Inputs in good/poses/: an 8-image COLMAP text model
-# (PINHOLE, 25 points), the same cameras as a Pix4D table, a two-camera bundle.out, their GNSS in UTM 32N (s = 2, 30 degrees, one 30 m
-# outlier: DJI_0005.JPG).
+# (PINHOLE, 25 points), the same cameras as a Pix4D table, their GNSS in UTM 32N (s = 2, 30
+# degrees, one 30 m outlier: DJI_0005.JPG), a two-camera bundle.out.
 set(_pg ${_good}/poses)
 set(_pw ${_work}/poses)
 
