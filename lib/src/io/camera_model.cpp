@@ -212,7 +212,8 @@ std::optional<CameraModelFormat> detect_camera_model(const std::string& path) {
   if (!is_file(path)) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
-  std::string head(64 * 1024, '\0');  // the first 64 KiB say it: a large file is never read
+  std::string head(std::size_t{64} * 1024,
+                   '\0');  // the first 64 KiB say it: a large file is never read
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
   if (camera_io::trim(head.substr(0, head.find('\n'))).rfind("# Bundle file v0.3", 0) == 0) {
@@ -298,6 +299,7 @@ std::vector<std::string> write_camera_model(const CameraModel& model, const std:
   }
   write_files_atomically(files);
   std::vector<std::string> paths;
+  paths.reserve(files.size());
   for (const auto& f : files) paths.push_back(f.first);
   return paths;
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <Eigen/LU>
@@ -75,8 +76,9 @@ void transform_camera_model(CameraModel& model, const SimilarityTransform& t) {
   for (ModelPoint& p : model.points) p.position = t * p.position;
 }
 
-CameraModelMapSummary transform_camera_model(CameraModel& model, const TransformFile& tf,
+CameraModelMapSummary transform_camera_model(CameraModel& model, const TransformFile& transform,
                                              const Frame& output_frame) {
+  const TransformFile& tf = transform;
   if (tf.kind == TransformKind::kAffine) {
     throw RequestError(
         "an affine transform cannot be applied to a camera model: it does not map camera "
@@ -214,7 +216,7 @@ CameraModelApplyResult apply_to_camera_model(const TransformFile& transform,
                                        transform.source_frame + " -> " + to_string(output_frame) +
                                        "; C' = s R C + t, R_wc' = R R_wc (camera_model.hpp)"};
   if (is_eo_table(r.output_format)) {
-    comments.push_back(
+    comments.emplace_back(
         "omega phi kappa in degrees, PATB: R = Rx(omega) Ry(phi) Rz(kappa) maps camera "
         "(x right, y up, z back) to world");
   }
