@@ -42,12 +42,16 @@ georient_module(georient_icp SOURCES src/icp/icp.cpp
 
 # Files that are not survey coordinates: point clouds, transform files, atomic outputs, Helmert.
 georient_module(georient_io
-  SOURCES src/io/atomic_file.cpp src/io/point_cloud.cpp src/io/transform_file.cpp
-    src/io/helmert.cpp
+  SOURCES src/io/atomic_file.cpp src/io/point_cloud.cpp src/io/point_cloud_common.cpp
+    src/io/point_cloud_scalar.cpp src/io/point_cloud_text.cpp src/io/point_cloud_ply.cpp
+    src/io/point_cloud_pcd.cpp src/io/point_cloud_record.cpp src/io/point_cloud_writer.cpp
+    src/io/transform_file.cpp src/io/helmert.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
-georient_module(georient_geodesy SOURCES src/geodesy/geodesy.cpp src/geodesy/coordinate_file.cpp
+georient_module(georient_geodesy
+  SOURCES src/geodesy/geodesy.cpp src/geodesy/coordinate_file.cpp src/geodesy/coordinate_fields.cpp
+    src/geodesy/coordinate_columns.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib)
 
 # Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
@@ -63,11 +67,13 @@ georient_module(georient_workflow
 
 # What a solve job prints and writes: text and JSON reports (report.hpp), HTML report, residual
 # vector map (SVG), GeoJSON (qa_report.hpp).
-georient_module(georient_report SOURCES src/report/report.cpp src/report/qa_report.cpp
+georient_module(georient_report
+  SOURCES src/report/report.cpp src/report/qa_report.cpp src/report/qa_svg.cpp
+    src/report/qa_residual_map.cpp src/report/report_json.cpp
   PUBLIC_DEPS georient_workflow PRIVATE_DEPS georient_geodesy fmt::fmt nlohmann_json::nlohmann_json)
 
 # Batch processing: many solve jobs from a manifest, on a thread pool (batch.hpp).
-georient_module(georient_batch SOURCES src/batch/batch.cpp
+georient_module(georient_batch SOURCES src/batch/batch.cpp src/batch/batch_manifest.cpp
   PUBLIC_DEPS georient_workflow georient_report PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 find_package(Threads REQUIRED)
 target_link_libraries(georient_batch PRIVATE Threads::Threads)

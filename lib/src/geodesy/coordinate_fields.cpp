@@ -1,0 +1,426 @@
+// Coordinate files: the fields of a line (delimiters, quotes), the numbers and angles in them,
+// and the record they make.
+#include "coordinate_file_internal.hpp"
+
+#include <GeographicLib/DMS.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace georient::coordinate_file_internal {
+
+std::string quote_field(const Field& f) {
+  std::string shown = f.text.size() > 60 ? f.text.substr(0, 57) + "..." : f.text;
+  return "column " + std::to_string(f.column) + " (\"" + shown + "\")";
+}
+
+[[noreturn]] void field_error(const Field& f, const std::string& cause) {
+  throw LineError{quote_field(f) + ": " + cause};
+}
+
+std::string delimiter_name(char d) {
+  switch (d) {
+    case ',':
+      return "','";
+    case ';':
+      return "';'";
+    case '\t':
+      return "tab";
+    default:
+      return "whitespace";
+  }
+}
+
+// "461594,3437": one ',' between digits and otherwise a number; what a European export writes.
+bool is_decimal_comma_number(std::string_view s) {
+  const size_t c = s.find(',');
+  if (c == std::string_view::npos || c == 0 || c + 1 >= s.size() ||
+      s.find_first_of(",.", c + 1) != std::string_view::npos ||
+      s.substr(0, c).find('.') != std::string_view::npos ||
+      !std::isdigit(static_cast<unsigned char>(s[c - 1])) ||
+      !std::isdigit(static_cast<unsigned char>(s[c + 1]))) {
+    return false;
+  }
+  std::string t(s);
+  t[c] = '.';
+  double v;
+  return parse_number(t, v).empty();
+}
+
+// Chooses the delimiter from the first content line: ';' over ',' over tab over blanks, looking
+// only outside quoted fields (a '"' opens a quote only at the start of a field). With decimal
+// commas (--decimal-comma) blanks come before ',': a blank between two non-blank characters
+// other than ',' separates fields ("P1 1,5 2,5 3,5"), while "P1, 1, 2, 3" stays ','-delimited.
+char detect_delimiter(const std::string& line, bool comma_is_decimal) {
+  bool semicolon = false, comma = false, tab = false, in_quote = false, field_start = true;
+  bool separating_blank = false;
+  char before_blank = 0;  // the last non-blank character before the current run of blanks
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (in_quote) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          ++i;
+        } else {
+          in_quote = false;
+        }
+      }
+      continue;
+    }
+    if (c == '#') break;
+    if (c == '"' && field_start) {
+      in_quote = true;
+      continue;
+    }
+    semicolon |= c == ';';
+    comma |= c == ',';
+    tab |= c == '\t';
+    if (!is_blank(c)) {
+      if (i > 0 && is_blank(line[i - 1]) && before_blank != 0 && before_blank != ',' && c != ',') {
+        separating_blank = true;
+      }
+      before_blank = c;
+    }
+    field_start = c == ',' || c == ';' || is_blank(c);
+  }
+  if (comma_is_decimal && comma && !semicolon && (tab || separating_blank)) {
+    return tab ? '\t' : ' ';
+  }
+  return semicolon ? ';' : comma ? ',' : tab ? '\t' : ' ';
+}
+
+// Splits one line (comment included, line end removed) into fields with delimiter `delim`
+// (' ' = runs of blanks). Returns no fields for a blank or comment-only line.
+std::vector<Field> tokenize(const std::string& line, char delim, int detected_line,
+                            bool comma_is_decimal, bool tab_hint) {
+  const bool ws = delim == ' ';
+  auto pad = [&](char c) { return ws ? is_blank(c) : (is_blank(c) && c != delim); };
+  auto is_delim = [&](char c) { return ws ? is_blank(c) : c == delim; };
+  const std::string mixed_suffix = " (the file is " + delimiter_name(delim) +
+                                   "-delimited, detected on line " + std::to_string(detected_line) +
+                                   ")";
+  std::vector<Field> fields;
+  size_t i = 0;
+  const size_t n = line.size();
+  bool after_delim = false;  // a delimiter was consumed: an empty field may follow
+  for (;;) {
+    while (i < n && pad(line[i])) ++i;
+    if (i >= n || line[i] == '#') {
+      if (after_delim && !ws) fields.push_back({"", static_cast<int>(fields.size()) + 1});
+      break;
+    }
+    Field f;
+    f.column = static_cast<int>(fields.size()) + 1;
+    if (line[i] == '"') {
+      size_t j = i + 1;
+      for (;;) {
+        if (j >= n) {
+          throw LineError{"column " + std::to_string(f.column) + ": unterminated quoted field"};
+        }
+        if (line[j] == '"') {
+          if (j + 1 < n && line[j + 1] == '"') {  // "" is an escaped quote
+            f.text += '"';
+            j += 2;
+            continue;
+          }
+          ++j;
+          break;
+        }
+        f.text += line[j++];
+      }
+      const size_t after_quote = j;
+      while (j < n && pad(line[j])) ++j;
+      fields.push_back(f);
+      if (j >= n || line[j] == '#') break;
+      if (ws ? j == after_quote : line[j] != delim) {
+        throw LineError{quote_field(f) + ": text after the closing quote"};
+      }
+      i = ws ? j : j + 1;
+      after_delim = !ws;
+      continue;
+    }
+    size_t j = i;
+    while (j < n && line[j] != '#' && !is_delim(line[j])) ++j;
+    size_t end = j;
+    while (end > i && is_blank(line[end - 1])) --end;
+    f.text = line.substr(i, end - i);
+    // A delimiter of another kind inside a field means the file mixes delimiters. (A ',' in a
+    // ';'-file is left to the number parser: it is most likely a decimal comma.)
+    for (char c : f.text) {
+      const bool other = (c == ';' && delim != ';') ||
+                         (c == ',' && delim != ',' && delim != ';' && !comma_is_decimal) ||
+                         (c == '\t' && !ws && delim != '\t');
+      if (other) {
+        // A tab or blank file with decimal commas is detected as ','-delimited: say so.
+        const bool decimal =
+            (c == ',' && is_decimal_comma_number(f.text)) || (c == '\t' && tab_hint);
+        throw LineError{"mixed delimiters: " + delimiter_name(c) + " in " + quote_field(f) +
+                        mixed_suffix +
+                        (decimal ? " (decimal comma? --decimal-comma reads them)" : "")};
+      }
+    }
+    fields.push_back(f);
+    if (j >= n || line[j] == '#') break;
+    i = j + 1;
+    after_delim = !ws;
+  }
+  if (fields.size() == 1 && !ws) {
+    for (char c : fields[0].text) {
+      if (is_blank(c)) {
+        throw LineError{"mixed delimiters: no " + delimiter_name(delim) + " on this line" +
+                        mixed_suffix};
+      }
+    }
+  }
+  return fields;
+}
+
+// Strict C-locale number: the whole field. Returns an empty string or the cause of failure.
+std::string parse_number(std::string_view s, double& out) {
+  if (s.empty()) return "empty field";
+  std::string_view t = s;
+  if (t.front() == '+') t.remove_prefix(1);  // from_chars rejects a leading '+'
+  auto res = std::from_chars(t.data(), t.data() + t.size(), out);
+  if (res.ptr != t.data() + t.size() || (res.ec != std::errc() && res.ptr == t.data())) {
+    return "not a number";
+  }
+  if (res.ec == std::errc::result_out_of_range) return "out of the range of a double";
+  if (res.ec != std::errc()) return "not a number";
+  if (!std::isfinite(out)) return "not a finite number";
+  return "";
+}
+
+bool looks_numeric(std::string_view s, bool comma_allowed) {
+  double v;
+  const std::string cause = parse_number(s, v);
+  return cause.empty() || cause == "out of the range of a double" ||
+         cause == "not a finite number" || (comma_allowed && is_decimal_comma_number(s));
+}
+
+// "decimal point, but line 3 has a decimal comma (...)".
+std::string separator_conflict(const NumberStyle& ns, const char* found, const char* fixed) {
+  if (ns.separator_line == 0) {
+    return std::string(found) + " in a file read with --decimal-comma";
+  }
+  return std::string(found) + ", but line " + std::to_string(ns.separator_line) + " has a " +
+         fixed + " (a file uses one decimal separator)";
+}
+
+// A number with the file's decimal separator; returns "" or the cause of failure.
+std::string parse_decimal(std::string_view text, NumberStyle& ns, double& out) {
+  const bool has_comma = text.find(',') != std::string_view::npos;
+  if (!has_comma) {
+    const std::string cause = parse_number(text, out);
+    if (cause.empty() && ns.comma_allowed && text.find('.') != std::string_view::npos) {
+      if (ns.separator == NumberStyle::kComma) {
+        return separator_conflict(ns, "decimal point", "decimal comma");
+      }
+      if (ns.separator == NumberStyle::kUnknown) {
+        ns.separator = NumberStyle::kPoint;
+        ns.separator_line = ns.line;
+      }
+    } else if (cause == "not a number" && ns.delimiter == ',' &&
+               text.find_first_of(" \t") != std::string_view::npos) {
+      return cause + kCommaFileHint;
+    }
+    return cause;
+  }
+  if (!is_decimal_comma_number(text)) return "not a number";
+  if (!ns.comma_allowed) return std::string("not a number") + kCommaFileHint;
+  if (ns.separator == NumberStyle::kPoint) {
+    return separator_conflict(ns, "decimal comma", "decimal point");
+  }
+  std::string t(text);
+  t[t.find(',')] = '.';
+  const std::string cause = parse_number(t, out);
+  if (cause.empty() && ns.separator == NumberStyle::kUnknown) {
+    ns.separator = NumberStyle::kComma;
+    ns.separator_line = ns.line;
+  }
+  return cause;
+}
+
+// GeographicLib's DMS reader does not know the letters m and s as designators; map
+// 8d32m10.2sE to 8d32'10.2"E. Only after a 'd' and an 'm' is a final 's' the seconds mark.
+std::string normalise_dms(std::string s) {
+  const size_t d = s.find_first_of("dD");
+  if (d == std::string::npos) return s;
+  const size_t m = s.find_first_of("mM", d + 1);
+  if (m == std::string::npos || m == d + 1 || !std::isdigit(static_cast<unsigned char>(s[m - 1]))) {
+    return s;
+  }
+  s[m] = '\'';
+  const size_t sec = s.find('s', m + 1);
+  if (sec != std::string::npos && sec > m + 1 &&
+      std::isdigit(static_cast<unsigned char>(s[sec - 1])) &&
+      (sec + 1 == s.size() || std::strchr("NSEWnsew", s[sec + 1]) != nullptr)) {
+    s[sec] = '"';
+  }
+  return s;
+}
+
+// GeographicLib::DMS::Decode of the normalised text. GeographicLib 2.1.2 crashes (SEGV) on a unit
+// mark followed by ':'-separated components such as 1"2:3:4 (found by fuzz/), so that mixture is
+// refused here, before the call, with an exception like the ones Decode throws.
+double decode_dms(const std::string& text, GeographicLib::DMS::flag& ind) {
+  const std::string dms = normalise_dms(text);
+  const bool colons = dms.find(':') != std::string::npos;
+  const bool marks = dms.find_first_of("\"'dD") != std::string::npos ||
+                     dms.find("\xc2\xb0") != std::string::npos;  // the degree sign in UTF-8
+  if (colons && marks) throw std::invalid_argument("':' separators mixed with unit marks");
+  return GeographicLib::DMS::Decode(dms, ind);
+}
+// Latitude (slot 0) or longitude (slot 1) in degrees, decimal or DMS.
+double parse_angle(const Field& f, int slot, NumberStyle& ns) {
+  double v = 0.0;
+  const std::string cause = parse_decimal(f.text, ns, v);
+  if (cause.empty()) {
+    // fall through to the range checks
+  } else if (cause.rfind("not a number", 0) != 0) {
+    field_error(f, cause);
+  } else {
+    GeographicLib::DMS::flag ind = GeographicLib::DMS::NONE;
+    try {
+      std::string text = f.text;  // 47:22:14,5 with a decimal comma
+      if (ns.comma_allowed && ns.separator != NumberStyle::kPoint) {
+        std::replace(text.begin(), text.end(), ',', '.');
+      }
+      v = decode_dms(text, ind);
+    } catch (const std::exception& e) {
+      field_error(f, std::string("not a number or DMS angle (") + e.what() + ")" +
+                         (cause.size() > 12 ? kCommaFileHint : ""));
+    }
+    if (!std::isfinite(v)) field_error(f, "not a finite angle");
+    if (slot == 0 && ind == GeographicLib::DMS::LONGITUDE) {
+      field_error(f, "hemisphere E/W in the latitude column");
+    }
+    if (slot == 1 && ind == GeographicLib::DMS::LATITUDE) {
+      field_error(f, "hemisphere N/S in the longitude column");
+    }
+  }
+  if (slot == 0 && !(v >= -90.0 && v <= 90.0)) field_error(f, "latitude outside [-90, 90]");
+  if (slot == 1 && !(v >= -360.0 && v <= 360.0)) field_error(f, "longitude outside [-360, 360]");
+  return v;
+}
+
+double parse_value(const Field& f, NumberStyle& ns) {
+  double v = 0.0;
+  const std::string cause = parse_decimal(f.text, ns, v);
+  if (!cause.empty()) field_error(f, cause);
+  return v;
+}
+
+// Byte offset of the first invalid UTF-8 sequence, or npos. Rejects overlong forms, surrogates
+// and code points above U+10FFFF (RFC 3629).
+size_t invalid_utf8_at(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    int len = 0;
+    unsigned cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+      cp = c & 0x1F;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      cp = c & 0x0F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      cp = c & 0x07;
+    } else {
+      return i;
+    }
+    if (i + len > s.size()) return i;
+    for (int k = 1; k < len; ++k) {
+      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc & 0xC0) != 0x80) return i;
+      cp = (cp << 6) | (cc & 0x3F);
+    }
+    if ((len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10FFFF ||
+        (cp >= 0xD800 && cp <= 0xDFFF)) {
+      return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
+
+double parse_sigma(const Field& f, NumberStyle& ns) {
+  const double s = parse_value(f, ns);
+  if (!(s > 0.0)) field_error(f, "standard deviation must be positive");
+  return s;
+}
+
+CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l, const Frame& frame,
+                              int line_no, NumberStyle& ns, bool keep_descriptions) {
+  CoordinateRecord rec;
+  rec.line = line_no;
+  const Field& idf = fields[l.id];
+  rec.id = idf.text;
+  if (rec.id.empty()) field_error(idf, "empty point id");
+  const size_t bad = invalid_utf8_at(rec.id);
+  if (bad != std::string::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof(hex), "0x%02X", static_cast<unsigned char>(rec.id[bad]));
+    throw LineError{"column " + std::to_string(idf.column) +
+                    ": point id is not valid UTF-8 (byte " + hex + " at offset " +
+                    std::to_string(bad) + ")"};
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Field& f = fields[l.coord[k]];
+    rec.coords[k] =
+        (frame.kind == FrameKind::kGeodetic && k < 2) ? parse_angle(f, k, ns) : parse_value(f, ns);
+  }
+  if (keep_descriptions) {
+    for (int d : l.descriptions) {
+      rec.descriptions.push_back(static_cast<size_t>(d) < fields.size() ? fields[d].text : "");
+    }
+  }
+  Eigen::Vector3d sig;
+  switch (l.sigma_layout) {
+    case SigmaLayout::kNone:
+      return rec;
+    case SigmaLayout::kIsotropic: {
+      const double s = parse_sigma(fields[l.sigma], ns) * l.sigma_factor;
+      rec.covariance = Eigen::Matrix3d::Identity() * (s * s);
+      return rec;
+    }
+    case SigmaLayout::kPerAxis:
+    case SigmaLayout::kFull:
+      for (int k = 0; k < 3; ++k) {
+        sig[k] = parse_sigma(fields[l.sigma_axis[k]], ns) * l.sigma_axis_factor[k];
+      }
+      break;
+  }
+  Eigen::Matrix3d corr = Eigen::Matrix3d::Identity();
+  if (l.sigma_layout == SigmaLayout::kFull) {
+    const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    for (int k = 0; k < 3; ++k) {
+      const Field& f = fields[l.corr[k]];
+      const double r = parse_value(f, ns);
+      if (!(r > -1.0 && r < 1.0)) field_error(f, "correlation outside (-1, 1)");
+      corr(pairs[k][0], pairs[k][1]) = corr(pairs[k][1], pairs[k][0]) = r;
+    }
+    // Pairwise |r| < 1 does not make the 3x3 matrix positive definite; Cholesky decides.
+    Eigen::LLT<Eigen::Matrix3d> llt(corr);
+    if (llt.info() != Eigen::Success ||
+        !(llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 1e-8)) {
+      throw LineError{"correlations (r12 r13 r23) = (" + fields[l.corr[0]].text + ", " +
+                      fields[l.corr[1]].text + ", " + fields[l.corr[2]].text +
+                      ") do not form a positive-definite covariance"};
+    }
+  }
+  rec.covariance = sig.asDiagonal() * corr * sig.asDiagonal();
+  return rec;
+}
+
+}  // namespace georient::coordinate_file_internal

@@ -1,0 +1,101 @@
+// Private to the coordinate-file reader (not installed). A line goes through three steps:
+//   coordinate_fields.cpp   the delimiter, the fields of a line, numbers and angles in them, and
+//                           the record (id, coordinates, covariance) that the fields make
+//   coordinate_columns.cpp  which field is what: a header line or --columns, units, the Layout
+//   coordinate_file.cpp     the streaming CoordinateReader that drives both, line by line
+#pragma once
+
+#include <GeographicLib/DMS.hpp>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "georient/coordinate_file.hpp"
+
+namespace georient::coordinate_file_internal {
+
+struct Field {
+  std::string text;
+  int column = 0;  // 1-based
+};
+
+// Thrown inside line processing, turned into "NAME:LINE: ..." by the caller.
+struct LineError {
+  std::string message;
+};
+
+// "column 3 ("1.5x")": how a message names a field.
+std::string quote_field(const Field& f);
+[[noreturn]] void field_error(const Field& f, const std::string& cause);
+std::string delimiter_name(char d);
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+// Appended to errors that a decimal comma in a ','-delimited file causes.
+inline constexpr const char* kCommaFileHint =
+    " (decimal comma? In a ','-delimited file 461594,3437 is two fields: write ';' between the "
+    "fields, then decimal commas are read)";
+
+// Chooses the delimiter from the first content line (coordinate_fields.cpp).
+char detect_delimiter(const std::string& line, bool comma_is_decimal);
+// Splits one line (comment included, line end removed) into fields with delimiter `delim`
+// (' ' = runs of blanks). Returns no fields for a blank or comment-only line.
+std::vector<Field> tokenize(const std::string& line, char delim, int detected_line,
+                            bool comma_is_decimal, bool tab_hint);
+// Strict C-locale number: the whole field. Returns an empty string or the cause of failure.
+std::string parse_number(std::string_view s, double& out);
+bool looks_numeric(std::string_view s, bool comma_allowed);
+
+// The decimal separator of a file: a decimal comma is possible in a ';'-file or when forced; the
+// first number that shows a separator fixes it for the whole file.
+struct NumberStyle {
+  char delimiter = ',';
+  bool comma_allowed = false;
+  bool forced = false;
+  enum Separator { kUnknown, kPoint, kComma } separator = kUnknown;
+  int separator_line = 0;  // where it was fixed (0: by --decimal-comma)
+  int line = 0;            // the line being read
+};
+
+// GeographicLib::DMS::Decode of the text (m and s designators too); throws on text that is no
+// angle.
+double decode_dms(const std::string& text, GeographicLib::DMS::flag& ind);
+
+// Index of the correlation between slots a < b in (r12, r13, r23).
+inline int correlation_index(int a, int b) { return a == 0 ? b - 1 : 2; }
+
+// Where each value sits on a line: field indices (0-based), -1 when absent.
+struct Layout {
+  int id = 0;
+  int coord[3] = {1, 2, 3};
+  int sigma = -1;
+  int sigma_axis[3] = {-1, -1, -1};
+  int corr[3] = {-1, -1, -1};  // r12 r13 r23
+  double sigma_factor = 1.0;   // file sigma unit -> coordinate unit
+  double sigma_axis_factor[3] = {1.0, 1.0, 1.0};
+  std::vector<int> descriptions;  // carried text columns
+  size_t num_fields = 4;
+  bool optional_last = false;    // the last column (description or skip) may be missing
+  bool last_takes_rest = false;  // a last description column takes the rest of a blank-split line
+  SigmaLayout sigma_layout = SigmaLayout::kNone;
+};
+
+CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l, const Frame& frame,
+                              int line_no, NumberStyle& ns, bool keep_descriptions);
+
+// coordinate_columns.cpp
+std::string lower_ascii(std::string s);
+// A column name as matched: lower case, trimmed, runs of blanks and '-' as one '_'.
+std::string normalise_name(std::string_view s);
+// The column names of a --columns value, as header fields (column = item number).
+std::vector<Field> column_spec_fields(const std::string& spec_in, const Frame& frame);
+// The layout named by header fields or by --columns (`spec` non-empty): roles, units, checks.
+Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const ReadOptions& opt,
+                    const std::string& spec, CoordinateFormat& format);
+// Header fields of a blank-delimited file: "Easting [m]" was split at the blank; join a
+// bracketed unit to the name before it.
+std::vector<Field> join_units(const std::vector<Field>& fields);
+
+}  // namespace georient::coordinate_file_internal
