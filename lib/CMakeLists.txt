@@ -3,6 +3,8 @@
 #   core -> geodesy (GeographicLib: frames, coordinate files); core -> io (point clouds,
 #   atomic files, transform files, Helmert); these -> workflow (the solve/apply jobs)
 #   -> report (text, JSON, HTML, SVG, GeoJSON) -> batch
+#   text (the file readers' text toolkit, standard library only) sits below io, geodesy and the
+#   layers above them, which link it privately.
 # Each layer is its own target and its own folder src/<layer>/, so a layer cannot reach up;
 # georient::georient links them all.
 # Public headers live in include/georient/ and include no Ceres or GeographicLib header.
@@ -36,6 +38,13 @@ georient_module(georient_core
 target_include_directories(georient_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 
+# The text toolkit of the file readers and writers (src/text/text.hpp: blanks, case, numbers and
+# their error causes, shortest decimals, quoted fields, BOM, UTF-8, lines). Standard library only;
+# its header is internal (src/ on the include path while building, not installed), the static
+# library is installed and exported like every module because the modules that use it are static.
+georient_module(georient_text SOURCES src/text/text.cpp)
+target_include_directories(georient_text PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+
 # Nearest-neighbour registration of clouds without correspondences (nanoflann).
 georient_module(georient_icp SOURCES src/icp/icp.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS nanoflann::nanoflann)
@@ -46,13 +55,13 @@ georient_module(georient_io
     src/io/point_cloud_scalar.cpp src/io/point_cloud_text.cpp src/io/point_cloud_ply.cpp
     src/io/point_cloud_pcd.cpp src/io/point_cloud_record.cpp src/io/point_cloud_writer.cpp
     src/io/transform_file.cpp src/io/helmert.cpp
-  PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS georient_core PRIVATE_DEPS georient_text nlohmann_json::nlohmann_json)
 
 # Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
 georient_module(georient_geodesy
   SOURCES src/geodesy/geodesy.cpp src/geodesy/coordinate_file.cpp src/geodesy/coordinate_fields.cpp
     src/geodesy/coordinate_columns.cpp
-  PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib)
+  PUBLIC_DEPS georient_core PRIVATE_DEPS georient_text GeographicLib::GeographicLib)
 
 # Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
 georient_module(georient_refine
@@ -63,18 +72,20 @@ georient_module(georient_refine
 georient_module(georient_workflow
   SOURCES src/workflow/workflow.cpp src/workflow/cloud_map.cpp src/workflow/apply_coordinates.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
-  PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS georient_text fmt::fmt nlohmann_json::nlohmann_json)
 
 # What a solve job prints and writes: text and JSON reports (report.hpp), HTML report, residual
 # vector map (SVG), GeoJSON (qa_report.hpp).
 georient_module(georient_report
   SOURCES src/report/report.cpp src/report/qa_report.cpp src/report/qa_svg.cpp
     src/report/qa_residual_map.cpp src/report/report_json.cpp
-  PUBLIC_DEPS georient_workflow PRIVATE_DEPS georient_geodesy fmt::fmt nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS georient_workflow
+  PRIVATE_DEPS georient_geodesy georient_text fmt::fmt nlohmann_json::nlohmann_json)
 
 # Batch processing: many solve jobs from a manifest, on a thread pool (batch.hpp).
 georient_module(georient_batch SOURCES src/batch/batch.cpp src/batch/batch_manifest.cpp
-  PUBLIC_DEPS georient_workflow georient_report PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS georient_workflow georient_report
+  PRIVATE_DEPS georient_text fmt::fmt nlohmann_json::nlohmann_json)
 find_package(Threads REQUIRED)
 target_link_libraries(georient_batch PRIVATE Threads::Threads)
 

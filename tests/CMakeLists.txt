@@ -24,6 +24,7 @@ function(georient_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
+georient_add_test(text_test text_test.cpp)
 georient_add_test(transform_test transform_test.cpp)
 georient_add_test(moments_test moments_test.cpp)
 georient_add_test(closed_form_test closed_form_test.cpp)

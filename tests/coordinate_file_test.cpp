@@ -268,6 +268,7 @@ TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
        "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file without either has "
        "exactly id c1 c2 c3"},
       {"empty field", "P1,1,,3\n", "pts.csv:1: column 3 (\"\"): empty field"},
+      {"sign after a plus", "P1 1 +-2 3\n", "pts.csv:1: column 3 (\"+-2\"): not a number"},
       {"wrong count", "P1 1 2\n", "pts.csv:1: 3 columns, expected 4 (id c1 c2 c3)"},
       {"count changes", "P1 1 2 3\nP2 1 2 3 0.1\n",
        "pts.csv:2: 5 columns, expected 4 as on the first data line (line 1)"},

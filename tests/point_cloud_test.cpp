@@ -156,6 +156,9 @@ TEST_F(PointCloudTest, TextErrorsNameLineAndColumn) {
   put(path("header2.xyz"), "x y z\nx y z\n");
   EXPECT_THAT([&] { read_point_cloud_xyz(path("header2.xyz")); },
               ::testing::ThrowsMessage<Error>(HasSubstr(":2: column 1 (\"x\"): not a number")));
+  put(path("sign.xyz"), "1 +-2 3\n");  // one sign only (text.hpp): not read as -2
+  EXPECT_THAT([&] { read_point_cloud_xyz(path("sign.xyz")); },
+              ::testing::ThrowsMessage<Error>(HasSubstr(":1: column 2 (\"+-2\"): not a number")));
 }
 
 TEST_F(PointCloudTest, PlyAsciiKeepsPropertiesAndFaces) {

@@ -29,6 +29,7 @@
 #include "georient/error.hpp"
 #include "georient/report.hpp"
 #include "georient/version.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
@@ -60,12 +61,9 @@ std::string one_line(std::string s) {
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
+  std::string q;
+  text::append_quoted(q, s);
+  return q;
 }
 
 bool file_exists(const std::string& path) {

@@ -28,23 +28,16 @@
 #include "georient/error.hpp"
 #include "georient/report.hpp"
 #include "georient/version.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string trim(std::string_view s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
-  return std::string(s.substr(b, e - b));
-}
+std::string trim(std::string_view s) { return std::string(text::trim(s)); }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
+using text::lower;
 
 struct Field {
   std::string text;
@@ -61,25 +54,12 @@ std::vector<Field> split_csv(std::string_view line, const std::string& where) {
     Field f;
     if (i < line.size() && line[i] == '"') {
       f.quoted = true;
-      ++i;
-      bool closed = false;
-      while (i < line.size()) {
-        if (line[i] == '"') {
-          if (i + 1 < line.size() && line[i + 1] == '"') {
-            f.text += '"';
-            i += 2;
-            continue;
-          }
-          ++i;
-          closed = true;
-          break;
-        }
-        f.text += line[i++];
-      }
+      const std::optional<std::size_t> closed = text::read_quoted(line, i, f.text);
       if (!closed) {
         throw Error(where + ": column " + std::to_string(fields.size() + 1) +
                     ": unterminated quote");
       }
+      i = *closed;
       while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
       if (i < line.size() && line[i] != ',') {
         throw Error(where + ": column " + std::to_string(fields.size() + 1) +
@@ -252,8 +232,8 @@ Manifest parse_manifest(std::istream& in, const std::string& display_name,
   while (std::getline(in, raw)) {
     ++line_no;
     const std::string where = display_name + ":" + std::to_string(line_no);
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    if (line_no == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
+    text::strip_cr(raw);
+    if (line_no == 1) text::strip_bom(raw);
     if (raw.find('\0') != std::string::npos) throw Error(where + ": NUL byte");
     const std::string t = trim(raw);
     if (t.empty() || t[0] == '#') continue;
@@ -348,8 +328,7 @@ Manifest read_manifest(const std::string& path) {
 Shard parse_shard(std::string_view text) {
   const auto slash = text.find('/');
   auto number = [&](std::string_view s, int& out) {
-    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-    return ec == std::errc() && p == s.data() + s.size() && !s.empty();
+    return !s.empty() && s.front() != '+' && text::parse_number(s, out) == text::NumberError::kNone;
   };
   Shard s;
   if (slash == std::string_view::npos || !number(text.substr(0, slash), s.index) ||

@@ -82,11 +82,6 @@ std::map<std::string, ColumnRole> header_vocabulary(const Frame& frame) {
   return v;
 }
 
-std::string lower_ascii(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 // A column name as matched: lower case, trimmed, runs of blanks and '-' as one '_'.
 std::string normalise_name(std::string_view s) {
   std::string out;
@@ -170,9 +165,7 @@ void letter_names(const Frame& frame, const std::string& spec, std::string& nort
 
 // The column names of a --columns value, as header fields (column = item number).
 std::vector<Field> column_spec_fields(const std::string& spec_in, const Frame& frame) {
-  std::string spec = spec_in;
-  while (!spec.empty() && is_blank(spec.back())) spec.pop_back();
-  while (!spec.empty() && is_blank(spec.front())) spec.erase(0, 1);
+  const std::string spec(text::trim(spec_in));
   if (spec.empty()) throw LineError{"--columns: empty column list"};
   std::vector<Field> out;
   if (spec.find(',') == std::string::npos) {
@@ -211,10 +204,8 @@ std::vector<Field> column_spec_fields(const std::string& spec_in, const Frame& f
   size_t start = 0;
   for (;;) {
     const size_t comma = spec.find(',', start);
-    std::string item =
-        spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    while (!item.empty() && is_blank(item.back())) item.pop_back();
-    while (!item.empty() && is_blank(item.front())) item.erase(0, 1);
+    const std::string item(text::trim(
+        std::string_view(spec).substr(start, comma == std::string::npos ? comma : comma - start)));
     if (item.empty()) {
       throw LineError{"--columns \"" + spec + "\": item " + std::to_string(out.size() + 1) +
                       " is empty"};

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 
 namespace georient::coordinate_file_internal {
 
@@ -50,7 +51,7 @@ bool is_decimal_comma_number(std::string_view s) {
   std::string t(s);
   t[c] = '.';
   double v;
-  return parse_number(t, v).empty();
+  return text::parse_finite(t, v) == text::NumberError::kNone;
 }
 
 // Chooses the delimiter from the first content line: ';' over ',' over tab over blanks, looking
@@ -118,22 +119,11 @@ std::vector<Field> tokenize(const std::string& line, char delim, int detected_li
     Field f;
     f.column = static_cast<int>(fields.size()) + 1;
     if (line[i] == '"') {
-      size_t j = i + 1;
-      for (;;) {
-        if (j >= n) {
-          throw LineError{"column " + std::to_string(f.column) + ": unterminated quoted field"};
-        }
-        if (line[j] == '"') {
-          if (j + 1 < n && line[j + 1] == '"') {  // "" is an escaped quote
-            f.text += '"';
-            j += 2;
-            continue;
-          }
-          ++j;
-          break;
-        }
-        f.text += line[j++];
+      const std::optional<size_t> closed = text::read_quoted(line, i, f.text);
+      if (!closed) {
+        throw LineError{"column " + std::to_string(f.column) + ": unterminated quoted field"};
       }
+      size_t j = *closed;
       const size_t after_quote = j;
       while (j < n && pad(line[j])) ++j;
       fields.push_back(f);
@@ -181,26 +171,11 @@ std::vector<Field> tokenize(const std::string& line, char delim, int detected_li
   return fields;
 }
 
-// Strict C-locale number: the whole field. Returns an empty string or the cause of failure.
-std::string parse_number(std::string_view s, double& out) {
-  if (s.empty()) return "empty field";
-  std::string_view t = s;
-  if (t.front() == '+') t.remove_prefix(1);  // from_chars rejects a leading '+'
-  auto res = std::from_chars(t.data(), t.data() + t.size(), out);
-  if (res.ptr != t.data() + t.size() || (res.ec != std::errc() && res.ptr == t.data())) {
-    return "not a number";
-  }
-  if (res.ec == std::errc::result_out_of_range) return "out of the range of a double";
-  if (res.ec != std::errc()) return "not a number";
-  if (!std::isfinite(out)) return "not a finite number";
-  return "";
-}
-
 bool looks_numeric(std::string_view s, bool comma_allowed) {
   double v;
-  const std::string cause = parse_number(s, v);
-  return cause.empty() || cause == "out of the range of a double" ||
-         cause == "not a finite number" || (comma_allowed && is_decimal_comma_number(s));
+  const text::NumberError e = text::parse_finite(s, v);
+  return e == text::NumberError::kNone || e == text::NumberError::kOutOfRange ||
+         e == text::NumberError::kNotFinite || (comma_allowed && is_decimal_comma_number(s));
 }
 
 // "decimal point, but line 3 has a decimal comma (...)".
@@ -212,38 +187,45 @@ std::string separator_conflict(const NumberStyle& ns, const char* found, const c
          fixed + " (a file uses one decimal separator)";
 }
 
-// A number with the file's decimal separator; returns "" or the cause of failure.
-std::string parse_decimal(std::string_view text, NumberStyle& ns, double& out) {
+std::string DecimalError::message() const {
+  if (!conflict.empty()) return conflict;
+  return std::string(text::number_error_name(number)) + (comma_hint ? kCommaFileHint : "");
+}
+
+// A number with the file's decimal separator; fixes the separator at the first one that shows it.
+DecimalError parse_decimal(std::string_view text, NumberStyle& ns, double& out) {
+  using text::NumberError;
   const bool has_comma = text.find(',') != std::string_view::npos;
   if (!has_comma) {
-    const std::string cause = parse_number(text, out);
-    if (cause.empty() && ns.comma_allowed && text.find('.') != std::string_view::npos) {
+    const NumberError e = text::parse_finite(text, out);
+    if (e == NumberError::kNone && ns.comma_allowed && text.find('.') != std::string_view::npos) {
       if (ns.separator == NumberStyle::kComma) {
-        return separator_conflict(ns, "decimal point", "decimal comma");
+        return {NumberError::kNone, separator_conflict(ns, "decimal point", "decimal comma"),
+                false};
       }
       if (ns.separator == NumberStyle::kUnknown) {
         ns.separator = NumberStyle::kPoint;
         ns.separator_line = ns.line;
       }
-    } else if (cause == "not a number" && ns.delimiter == ',' &&
+    } else if (e == NumberError::kNotANumber && ns.delimiter == ',' &&
                text.find_first_of(" \t") != std::string_view::npos) {
-      return cause + kCommaFileHint;
+      return {e, "", true};
     }
-    return cause;
+    return {e, "", false};
   }
-  if (!is_decimal_comma_number(text)) return "not a number";
-  if (!ns.comma_allowed) return std::string("not a number") + kCommaFileHint;
+  if (!is_decimal_comma_number(text)) return {NumberError::kNotANumber, "", false};
+  if (!ns.comma_allowed) return {NumberError::kNotANumber, "", true};
   if (ns.separator == NumberStyle::kPoint) {
-    return separator_conflict(ns, "decimal comma", "decimal point");
+    return {NumberError::kNone, separator_conflict(ns, "decimal comma", "decimal point"), false};
   }
   std::string t(text);
   t[t.find(',')] = '.';
-  const std::string cause = parse_number(t, out);
-  if (cause.empty() && ns.separator == NumberStyle::kUnknown) {
+  const NumberError e = text::parse_finite(t, out);
+  if (e == NumberError::kNone && ns.separator == NumberStyle::kUnknown) {
     ns.separator = NumberStyle::kComma;
     ns.separator_line = ns.line;
   }
-  return cause;
+  return {e, "", false};
 }
 
 // GeographicLib's DMS reader does not know the letters m and s as designators; map
@@ -279,11 +261,11 @@ double decode_dms(const std::string& text, GeographicLib::DMS::flag& ind) {
 // Latitude (slot 0) or longitude (slot 1) in degrees, decimal or DMS.
 double parse_angle(const Field& f, int slot, NumberStyle& ns) {
   double v = 0.0;
-  const std::string cause = parse_decimal(f.text, ns, v);
-  if (cause.empty()) {
+  const DecimalError cause = parse_decimal(f.text, ns, v);
+  if (cause.ok()) {
     // fall through to the range checks
-  } else if (cause.rfind("not a number", 0) != 0) {
-    field_error(f, cause);
+  } else if (!cause.conflict.empty() || cause.number != text::NumberError::kNotANumber) {
+    field_error(f, cause.message());  // a number, but not a good one: no DMS either
   } else {
     GeographicLib::DMS::flag ind = GeographicLib::DMS::NONE;
     try {
@@ -294,7 +276,7 @@ double parse_angle(const Field& f, int slot, NumberStyle& ns) {
       v = decode_dms(text, ind);
     } catch (const std::exception& e) {
       field_error(f, std::string("not a number or DMS angle (") + e.what() + ")" +
-                         (cause.size() > 12 ? kCommaFileHint : ""));
+                         (cause.comma_hint ? kCommaFileHint : ""));
     }
     if (!std::isfinite(v)) field_error(f, "not a finite angle");
     if (slot == 0 && ind == GeographicLib::DMS::LONGITUDE) {
@@ -311,47 +293,9 @@ double parse_angle(const Field& f, int slot, NumberStyle& ns) {
 
 double parse_value(const Field& f, NumberStyle& ns) {
   double v = 0.0;
-  const std::string cause = parse_decimal(f.text, ns, v);
-  if (!cause.empty()) field_error(f, cause);
+  const DecimalError cause = parse_decimal(f.text, ns, v);
+  if (!cause.ok()) field_error(f, cause.message());
   return v;
-}
-
-// Byte offset of the first invalid UTF-8 sequence, or npos. Rejects overlong forms, surrogates
-// and code points above U+10FFFF (RFC 3629).
-size_t invalid_utf8_at(const std::string& s) {
-  size_t i = 0;
-  while (i < s.size()) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    int len = 0;
-    unsigned cp = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    } else if (c >= 0xC2 && c <= 0xDF) {
-      len = 2;
-      cp = c & 0x1F;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      len = 3;
-      cp = c & 0x0F;
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      len = 4;
-      cp = c & 0x07;
-    } else {
-      return i;
-    }
-    if (i + len > s.size()) return i;
-    for (int k = 1; k < len; ++k) {
-      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
-      if ((cc & 0xC0) != 0x80) return i;
-      cp = (cp << 6) | (cc & 0x3F);
-    }
-    if ((len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) || cp > 0x10FFFF ||
-        (cp >= 0xD800 && cp <= 0xDFFF)) {
-      return i;
-    }
-    i += len;
-  }
-  return std::string::npos;
 }
 
 double parse_sigma(const Field& f, NumberStyle& ns) {
@@ -367,7 +311,7 @@ CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l,
   const Field& idf = fields[l.id];
   rec.id = idf.text;
   if (rec.id.empty()) field_error(idf, "empty point id");
-  const size_t bad = invalid_utf8_at(rec.id);
+  const size_t bad = text::invalid_utf8_at(rec.id);
   if (bad != std::string::npos) {
     char hex[8];
     std::snprintf(hex, sizeof(hex), "0x%02X", static_cast<unsigned char>(rec.id[bad]));

@@ -28,27 +28,6 @@ using namespace coordinate_file_internal;
 
 namespace {
 
-// Reads one line (without '\n') into `line`; false at end of input with nothing read.
-bool read_line(std::streambuf& sb, std::string& line, bool& too_long) {
-  line.clear();
-  too_long = false;
-  using traits = std::streambuf::traits_type;
-  traits::int_type c = sb.sbumpc();
-  if (traits::eq_int_type(c, traits::eof())) return false;
-  while (!traits::eq_int_type(c, traits::eof())) {
-    const char ch = traits::to_char_type(c);
-    if (ch == '\n') break;
-    if (line.size() >= kMaxCoordinateLineBytes) {
-      too_long = true;
-      return true;
-    }
-    line.push_back(ch);
-    c = sb.sbumpc();
-  }
-  if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF
-  return true;
-}
-
 // More fields than expected in a ','-file, all integers after the id: most likely numbers such as
 // 461594,3437 split at their decimal comma.
 bool split_decimal_commas(const std::vector<Field>& fields, size_t expected, char delimiter) {
@@ -218,16 +197,16 @@ bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
   if (finished) return false;
   std::streambuf* sb = in->rdbuf();
   if (sb == nullptr) throw Error(name + ": cannot read");
-  bool too_long = false;
-  while (read_line(*sb, line, too_long)) {
+  text::LineRead got;
+  while ((got = text::read_line(*sb, line, kMaxCoordinateLineBytes)) != text::LineRead::kEnd) {
     ++line_no;
     ns.line = line_no;
     any_line = true;
     const std::string where = name + ":" + std::to_string(line_no) + ": ";
-    if (too_long) {
+    if (got == text::LineRead::kTooLong) {
       throw Error(where + "line longer than " + std::to_string(kMaxCoordinateLineBytes) + " bytes");
     }
-    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
+    if (line_no == 1) text::strip_bom(line);
     const size_t nul = line.find('\0');
     if (nul != std::string::npos) {
       throw Error(where + "NUL byte at byte " + std::to_string(nul + 1) + " (binary file?)");
@@ -429,11 +408,11 @@ Matched match_by_id(const CoordinateFile& source, const CoordinateFile& target) 
 std::vector<std::pair<std::string, std::string>> case_insensitive_pairs(
     const std::vector<std::string>& a, const std::vector<std::string>& b) {
   std::unordered_map<std::string, std::vector<size_t>> folded;
-  for (size_t j = 0; j < b.size(); ++j) folded[lower_ascii(b[j])].push_back(j);
+  for (size_t j = 0; j < b.size(); ++j) folded[text::lower(b[j])].push_back(j);
   std::vector<bool> used(b.size(), false);
   std::vector<std::pair<std::string, std::string>> out;
   for (const std::string& id : a) {
-    auto it = folded.find(lower_ascii(id));
+    auto it = folded.find(text::lower(id));
     if (it == folded.end()) continue;
     for (size_t j : it->second) {
       if (used[j] || b[j] == id) continue;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "georient/coordinate_file.hpp"
+#include "text/text.hpp"
 
 namespace georient::coordinate_file_internal {
 
@@ -29,9 +30,7 @@ struct LineError {
 std::string quote_field(const Field& f);
 [[noreturn]] void field_error(const Field& f, const std::string& cause);
 std::string delimiter_name(char d);
-inline bool is_blank(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
+using text::is_blank;
 
 // Appended to errors that a decimal comma in a ','-delimited file causes.
 inline constexpr const char* kCommaFileHint =
@@ -44,8 +43,8 @@ char detect_delimiter(const std::string& line, bool comma_is_decimal);
 // (' ' = runs of blanks). Returns no fields for a blank or comment-only line.
 std::vector<Field> tokenize(const std::string& line, char delim, int detected_line,
                             bool comma_is_decimal, bool tab_hint);
-// Strict C-locale number: the whole field. Returns an empty string or the cause of failure.
-std::string parse_number(std::string_view s, double& out);
+// A field that reads as a value (possibly out of range or not finite), or as a decimal-comma
+// number where `comma_allowed`: what tells a data line from a header line.
 bool looks_numeric(std::string_view s, bool comma_allowed);
 
 // The decimal separator of a file: a decimal comma is possible in a ';'-file or when forced; the
@@ -57,6 +56,16 @@ struct NumberStyle {
   enum Separator { kUnknown, kPoint, kComma } separator = kUnknown;
   int separator_line = 0;  // where it was fixed (0: by --decimal-comma)
   int line = 0;            // the line being read
+};
+
+// Why a field is not a number with the file's decimal separator: a NumberError, or a decimal
+// separator that the file's first one rules out; message() words it for the user.
+struct DecimalError {
+  text::NumberError number = text::NumberError::kNone;
+  std::string conflict;     // "decimal point, but line 3 has a decimal comma (...)"
+  bool comma_hint = false;  // a decimal comma in a ','-delimited file, most likely (kCommaFileHint)
+  bool ok() const { return number == text::NumberError::kNone && conflict.empty(); }
+  std::string message() const;
 };
 
 // GeographicLib::DMS::Decode of the text (m and s designators too); throws on text that is no
@@ -86,7 +95,6 @@ CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l,
                               int line_no, NumberStyle& ns, bool keep_descriptions);
 
 // coordinate_columns.cpp
-std::string lower_ascii(std::string s);
 // A column name as matched: lower case, trimmed, runs of blanks and '-' as one '_'.
 std::string normalise_name(std::string_view s);
 // The column names of a --columns value, as header fields (column = item number).

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "georient/error.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
@@ -35,11 +36,8 @@ constexpr double kUpsSouthMin = 700e3, kUpsSouthMax = 3300e3;
 std::string fmt_num(double v) {
   // Shortest representation that reads back to the same double (std::to_chars guarantees it);
   // fixed notation for readable metres (1000000, not 1e+06) unless the value is extreme.
-  char buf[400];
   const bool fixed = std::isfinite(v) && (v == 0.0 || (std::abs(v) < 1e16 && std::abs(v) > 1e-6));
-  auto res = fixed ? std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed)
-                   : std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, res.ptr);
+  return fixed ? text::shortest_fixed(v) : text::shortest(v);
 }
 
 const gl::Geocentric& geocentric(Ellipsoid e) {
@@ -164,17 +162,8 @@ Grid grid_reverse(const Frame& f, double x, double y, double& lat, double& lon) 
   return g;
 }
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
+using text::lower;
+using text::trim;
 
 std::vector<std::string_view> split(std::string_view s, char sep) {
   std::vector<std::string_view> parts;
@@ -190,11 +179,7 @@ std::vector<std::string_view> split(std::string_view s, char sep) {
 
 // A strict decimal number: the whole token, finite.
 bool parse_double(std::string_view s, double& out) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);  // from_chars rejects a leading '+'
-  if (s.empty()) return false;
-  auto res = std::from_chars(s.data(), s.data() + s.size(), out);
-  return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(out);
+  return text::parse_finite(trim(s), out) == text::NumberError::kNone;
 }
 
 }  // namespace

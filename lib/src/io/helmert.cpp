@@ -1,19 +1,14 @@
 #include "georient/helmert.hpp"
 
-#include <charconv>
 #include <cmath>
 
 #include "georient/error.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
 
-// Shortest decimal that parses back to the same double (C++17 to_chars).
-std::string shortest(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+using text::shortest;  // the decimal that parses back to the same double
 
 Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& r) {
   Eigen::Matrix3d k;

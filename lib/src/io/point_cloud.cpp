@@ -71,7 +71,8 @@ std::unique_ptr<Writer> make_writer(const std::string& input_path, const Layout&
 }
 
 std::string vector_text(const Eigen::Vector3d& v) {
-  return "(" + number_text(v(0)) + ", " + number_text(v(1)) + ", " + number_text(v(2)) + ")";
+  return "(" + text::shortest(v(0)) + ", " + text::shortest(v(1)) + ", " + text::shortest(v(2)) +
+         ")";
 }
 
 // Hands the chunk's points (no-return points left out) to the map and checks what comes back.

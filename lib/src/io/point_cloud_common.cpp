@@ -10,24 +10,10 @@
 
 namespace georient::point_cloud_internal {
 
-// A coordinate or normal: the cause when the token is not a finite double, else empty.
 const char* finite_number(std::string_view token, double& value) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return "not a number";
-  const auto r = std::from_chars(token.data(), token.data() + token.size(), value);
-  if (r.ptr != token.data() + token.size() ||
-      (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) {
-    return "not a number";
-  }
-  if (r.ec == std::errc::result_out_of_range) return "out of the range of a double";
-  if (!std::isfinite(value)) return "not a finite number";
-  return nullptr;
-}
-
-std::string number_text(double v) {
-  std::string s;
-  append_number(s, v);
-  return s;
+  const NumberError e = text::parse_finite(token, value);
+  if (e == NumberError::kNone) return nullptr;
+  return text::number_error_name(e == NumberError::kEmpty ? NumberError::kNotANumber : e);
 }
 
 // A token for a message: quoted, control bytes (NUL, ...) escaped as \xHH, long ones shortened,
@@ -62,8 +48,8 @@ void split_fields(const std::string& line, bool allow_commas, std::vector<Span>&
       std::size_t stop = line.find(',', start);
       if (stop == std::string::npos) stop = n;
       std::size_t b = start, e = stop;
-      while (b < e && is_space(line[b])) ++b;
-      while (e > b && is_space(line[e - 1])) --e;
+      while (b < e && is_blank(line[b])) ++b;
+      while (e > b && is_blank(line[e - 1])) --e;
       fields.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(e)});
       if (stop == n) break;
       start = stop + 1;
@@ -72,31 +58,12 @@ void split_fields(const std::string& line, bool allow_commas, std::vector<Span>&
   }
   std::size_t i = 0;
   while (i < n) {
-    while (i < n && is_space(line[i])) ++i;
+    while (i < n && is_blank(line[i])) ++i;
     if (i == n) break;
     const std::size_t b = i;
-    while (i < n && !is_space(line[i])) ++i;
+    while (i < n && !is_blank(line[i])) ++i;
     fields.push_back({static_cast<std::uint32_t>(b), static_cast<std::uint32_t>(i)});
   }
-}
-
-std::string lower(std::string_view s) {
-  std::string r(s);
-  for (char& c : r) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return r;
-}
-
-void strip_cr(std::string& line) {
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-}
-
-// A UTF-8 byte order mark before the first line of a text cloud (as some Windows tools write).
-void strip_bom(std::string& line) {
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-}
-
-bool is_blank_line(const std::string& line) {
-  return std::all_of(line.begin(), line.end(), [](char c) { return is_space(c); });
 }
 
 Family family(PointCloudFormat f) {

@@ -14,7 +14,6 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -26,6 +25,7 @@
 #include <vector>
 
 #include "georient/point_cloud.hpp"
+#include "text/text.hpp"
 
 namespace georient::point_cloud_internal {
 
@@ -34,35 +34,22 @@ using Index = Eigen::Index;
 // ---------------------------------------------------------------------------------------------
 // Numbers and messages (point_cloud_common.cpp)
 
-// Locale-independent, exact (correctly rounded) parse of a whole token; accepts a leading '+'.
-template <typename T>
-bool parse_number(std::string_view token, T& value) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return false;
-  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
-  return result.ec == std::errc() && result.ptr == token.data() + token.size();
-}
+// The text toolkit's numbers (whole tokens, exact, C syntax), blanks, case and line ends.
+using text::append_shortest;
+using text::is_blank;
+using text::lower;
+using text::NumberError;
+using text::parse_number;
+using text::strip_bom;
+using text::strip_cr;
 
-// A coordinate or normal: the cause when the token is not a finite double, else empty.
+// A coordinate or normal: the cause when the token is not a finite double (worded as the point
+// cloud messages word it: an empty field is "not a number"), else nullptr.
 const char* finite_number(std::string_view token, double& value);
-
-// Shortest decimal that round-trips (to_chars without precision): never truncated.
-template <typename T>
-void append_number(std::string& out, T value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, result.ptr);
-}
-
-std::string number_text(double v);
 
 // A token for a message: quoted, control bytes (NUL, ...) escaped as \xHH, long ones shortened,
 // so that a binary file never cuts or garbles the message.
 std::string quoted(std::string_view s);
-
-inline bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
-}
 
 struct Span {
   std::uint32_t begin = 0;
@@ -75,12 +62,6 @@ void split_fields(const std::string& line, bool allow_commas, std::vector<Span>&
 inline std::string_view field(const std::string& line, Span s) {
   return std::string_view(line).substr(s.begin, s.end - s.begin);
 }
-
-std::string lower(std::string_view s);
-void strip_cr(std::string& line);
-// A UTF-8 byte order mark before the first line of a text cloud (as some Windows tools write).
-void strip_bom(std::string& line);
-bool is_blank_line(const std::string& line);
 
 // ---------------------------------------------------------------------------------------------
 // Scalar types (PLY's and PCD's; point_cloud_scalar.cpp)

@@ -52,14 +52,15 @@ Layout read_pcd_header(InputFile& f) {
     const auto ints = [&](std::vector<int>& out, const char* what) {
       for (std::size_t i = 1; i < fs.size(); ++i) {
         int n = 0;
-        if (!parse_number(field(line, fs[i]), n) || n < 1) {
+        if (parse_number(field(line, fs[i]), n) != NumberError::kNone || n < 1) {
           throw bad(std::string(what) + " " + quoted(field(line, fs[i])));
         }
         out.push_back(n);
       }
     };
     const auto count = [&](std::int64_t& out) {
-      if (fs.size() != 2 || !parse_number(field(line, fs[1]), out) || out < 0) {
+      if (fs.size() != 2 || parse_number(field(line, fs[1]), out) != NumberError::kNone ||
+          out < 0) {
         throw bad(key + " must be one non-negative integer");
       }
     };
@@ -81,7 +82,7 @@ Layout read_pcd_header(InputFile& f) {
       std::vector<double> v;
       for (std::size_t i = 1; i < fs.size(); ++i) {
         double x;
-        if (!parse_number(field(line, fs[i]), x))
+        if (parse_number(field(line, fs[i]), x) != NumberError::kNone)
           throw bad("VIEWPOINT " + quoted(field(line, fs[i])));
         v.push_back(x);
       }

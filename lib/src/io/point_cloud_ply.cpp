@@ -51,7 +51,8 @@ Layout read_ply_header(InputFile& f) {
     }
     if (keyword == "element") {
       std::int64_t count = -1;
-      if (fields.size() != 3 || !parse_number(field(line, fields[2]), count) || count < 0) {
+      if (fields.size() != 3 || parse_number(field(line, fields[2]), count) != NumberError::kNone ||
+          count < 0) {
         throw bad("expected \"element <name> <count>\"");
       }
       h.elements.push_back({std::string(field(line, fields[1])), count, {}});

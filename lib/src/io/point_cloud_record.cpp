@@ -58,7 +58,7 @@ class RecordReader : public Reader {
       std::string line;
       while (std::getline(f_.in, line)) {
         ++line_number_;
-        if (!is_blank_line(line)) {
+        if (!text::is_blank_text(line)) {
           throw Error(f_.path + ":" + std::to_string(line_number_) +
                       ": data after the last declared record (" + declared +
                       "; does it under-count them?)");
@@ -75,7 +75,7 @@ class RecordReader : public Reader {
       throw Error(where(l_, f_.path, c, i) + ": " +
                   (family(l_.format) == Family::kPly ? "property \"" : "field \"") +
                   l_.fields[static_cast<std::size_t>(l_.role[role])].name + "\" is " +
-                  number_text(value) + ", not a finite number");
+                  text::shortest(value) + ", not a finite number");
     };
     const auto x = c.pub.xyz.col(i);
     if (!x.allFinite()) {
@@ -191,7 +191,7 @@ class RecordReader : public Reader {
         const std::size_t col = static_cast<std::size_t>(l_.role[r]);
         const std::string_view token = field(line, fields_[col]);
         double v;
-        if (!parse_number(token, v)) {
+        if (parse_number(token, v) != NumberError::kNone) {
           const char* cause = finite_number(token, v);
           throw Error(loc() + "column " + std::to_string(col + 1) + " (" + quoted(token) +
                       "): " + (cause != nullptr ? cause : "not a number"));
@@ -274,7 +274,8 @@ class RecordReader : public Reader {
           continue;
         }
         std::int64_t items = -1;
-        if (expected >= fields_.size() || !parse_number(field(line, fields_[expected]), items) ||
+        if (expected >= fields_.size() ||
+            parse_number(field(line, fields_[expected]), items) != NumberError::kNone ||
             items < 0) {
           throw Error(f_.path + ":" + std::to_string(line_number_) + ": element " + e.name + " " +
                       std::to_string(r) + ": list length of \"" + p.name + "\" is not a count");

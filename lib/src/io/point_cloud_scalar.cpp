@@ -109,29 +109,27 @@ double decode_scalar(const char* p, Scalar t, bool swap) {
 void append_scalar_text(const char* p, Scalar t, bool swap, std::string& out) {
   switch (t) {
     case Scalar::kFloat32:
-      return append_number(out, load<float>(p, swap));
+      return append_shortest(out, load<float>(p, swap));
     case Scalar::kFloat64:
-      return append_number(out, load<double>(p, swap));
+      return append_shortest(out, load<double>(p, swap));
     case Scalar::kInt64:
-      return append_number(out, load<std::int64_t>(p, swap));
+      return append_shortest(out, load<std::int64_t>(p, swap));
     case Scalar::kUInt64:
-      return append_number(out, load<std::uint64_t>(p, swap));
+      return append_shortest(out, load<std::uint64_t>(p, swap));
     default:
-      return append_number(out, static_cast<long long>(decode_scalar(p, t, swap)));
+      return append_shortest(out, static_cast<long long>(decode_scalar(p, t, swap)));
   }
 }
 
 template <typename T>
 bool store_integer_token(std::string_view token, bool swap, std::string& out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
   T v{};
-  const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (!token.empty() && r.ec == std::errc() && r.ptr == token.data() + token.size()) {
+  if (parse_number(token, v) == NumberError::kNone) {
     store(v, swap, out);
     return true;
   }
   double d;  // "3.0", "1e2": integral values written as floats
-  if (!parse_number(token, d) || d != std::floor(d) ||
+  if (parse_number(token, d) != NumberError::kNone || d != std::floor(d) ||
       d < static_cast<double>(std::numeric_limits<T>::min()) ||
       d > static_cast<double>(std::numeric_limits<T>::max()) || std::abs(d) > 9.0e15) {
     return false;
@@ -161,13 +159,13 @@ bool store_token(std::string_view token, Scalar t, bool swap, std::string& out) 
       return store_integer_token<std::uint64_t>(token, swap, out);
     case Scalar::kFloat32: {
       float v;
-      if (!parse_number(token, v)) return false;
+      if (parse_number(token, v) != NumberError::kNone) return false;
       store(v, swap, out);
       return true;
     }
     case Scalar::kFloat64: {
       double v;
-      if (!parse_number(token, v)) return false;
+      if (parse_number(token, v) != NumberError::kNone) return false;
       store(v, swap, out);
       return true;
     }

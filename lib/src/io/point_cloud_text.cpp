@@ -88,7 +88,7 @@ class TextReader : public Reader {
                   " of the line (a binary file?): " + quoted(line));
     }
     std::size_t first = 0;
-    while (first < line.size() && is_space(line[first])) ++first;
+    while (first < line.size() && is_blank(line[first])) ++first;
     if (first == line.size() || line[first] == '#') return false;
     if (line_number_ == l_.text_header_line || line_number_ == l_.pts_count_line) return false;
     split_fields(line, true, fields_);
@@ -157,12 +157,12 @@ Layout scan_text_layout(const std::string& path) {
     if (line_number == 1) strip_bom(line);
     if (line.find('\0') != std::string::npos) break;  // the reader reports it, with the line
     std::size_t first = 0;
-    while (first < line.size() && is_space(line[first])) ++first;
+    while (first < line.size() && is_blank(line[first])) ++first;
     if (first == line.size() || line[first] == '#') continue;
     split_fields(line, true, fields);
     std::int64_t count = -1;
     if (l.pts_count_line == 0 && fields.size() == 1 &&
-        parse_number(field(line, fields[0]), count) && count >= 0) {
+        parse_number(field(line, fields[0]), count) == NumberError::kNone && count >= 0) {
       l.pts_count_line = line_number;  // Leica PTS: the first line is the number of points
       l.pts_count = count;
       continue;

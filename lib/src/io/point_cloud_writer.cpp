@@ -92,10 +92,10 @@ class FieldWriter : public Writer {
 
   void append_role(const Chunk& c, Index i, std::size_t j) {
     const int r = in_.fields[j].role;
-    if (r < 3) return append_number(buffer_, c.pub.xyz(r, i));
+    if (r < 3) return append_shortest(buffer_, c.pub.xyz(r, i));
     const double v = c.pub.normals(r - 3, i);
-    if (out_type_[j] == Scalar::kFloat32) return append_number(buffer_, static_cast<float>(v));
-    append_number(buffer_, v);
+    if (out_type_[j] == Scalar::kFloat32) return append_shortest(buffer_, static_cast<float>(v));
+    append_shortest(buffer_, v);
   }
 
   [[noreturn]] void bad_value(const Chunk& c, Index i, std::size_t j, std::string_view token) {

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -15,6 +14,7 @@
 
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
@@ -26,11 +26,7 @@ constexpr const char* kSimilarityConvention = "fit = s*R*source + t";
 constexpr const char* kAffineConvention = "fit = A*source + t";
 
 // Shortest decimal that parses back to the same double: exact round trip, <= 17 digits.
-std::string number(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+std::string number(double value) { return text::shortest(value); }
 
 std::string quoted(const std::string& s) { return json(s).dump(); }
 

@@ -2,13 +2,13 @@
 #include "georient/apply_coordinates.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include "georient/error.hpp"
 #include "georient/workflow.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
@@ -28,30 +28,20 @@ std::string column_names(const Frame& f) {
 
 // A text field as the coordinate reader reads it back: quoted when it holds a delimiter, a quote,
 // a comment mark or edge blanks.
-void append_text(std::string& line, const std::string& text) {
-  const bool quote = text.empty() || text.find_first_of(",;\t\"#") != std::string::npos ||
-                     text.front() == ' ' || text.back() == ' ';
+void append_text(std::string& line, const std::string& value) {
+  const bool quote = value.empty() || value.find_first_of(",;\t\"#") != std::string::npos ||
+                     value.front() == ' ' || value.back() == ' ';
   if (!quote) {
-    line += text;
+    line += value;
     return;
   }
-  line += '"';
-  for (char c : text) {
-    if (c == '"') line += '"';
-    line += c;
-  }
-  line += '"';
+  text::append_quoted(line, value);
 }
 
-// Shortest round trip (decimals < 0) or fixed decimals. A double's fixed form is at most 309
-// integer digits, so 400 bytes hold any value with up to kMaxOutputDecimals + 5 decimals.
+// Shortest round trip (decimals < 0) or fixed decimals (at most kMaxOutputDecimals + 5).
 void append_number(std::string& line, double v, int decimals) {
-  char buf[400];
-  const std::to_chars_result r =
-      decimals < 0 ? std::to_chars(buf, buf + sizeof buf, v)
-                   : std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  if (r.ec != std::errc()) throw Error("cannot format the number " + std::to_string(v));
-  line.append(buf, r.ptr);
+  if (decimals < 0) return text::append_shortest(line, v);
+  text::append_fixed(line, v, decimals);
 }
 
 double wrap180(double deg) {
