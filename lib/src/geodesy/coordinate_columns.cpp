@@ -217,27 +217,123 @@ std::vector<Field> column_spec_fields(const std::string& spec_in, const Frame& f
   return out;
 }
 
-// The layout named by header fields or by --columns (`spec` non-empty): roles, units, checks.
-Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const ReadOptions& opt,
-                    const std::string& spec, CoordinateFormat& format) {
-  const std::map<std::string, ColumnRole> vocabulary = header_vocabulary(frame);
-  const FrameNames names = frame_names(frame);
-  std::set<std::string> ignored;
-  if (spec.empty()) {
-    for (const std::string& n : opt.ignore_columns) ignored.insert(normalise_name(n));
-  }
-  auto err = [&](size_t i, const std::string& cause) {
+namespace {
+
+// How a message names a field: "column 3 ("x")" in a header, "--columns "...": item 3 ("x")".
+struct ColumnErrors {
+  const std::vector<Field>& fields;
+  const std::string& spec;
+  LineError operator()(size_t i, const std::string& cause) const {
     if (spec.empty()) return LineError{quote_field(fields[i]) + ": " + cause};
     return LineError{"--columns \"" + spec + "\": item " + std::to_string(fields[i].column) +
                      " (\"" + fields[i].text + "\"): " + cause};
-  };
+  }
+};
+
+// The roles of the columns and the units their names state, before the checks of the whole.
+struct NamedColumns {
   Layout l;
-  l.id = -1;
-  for (int& c : l.coord) c = -1;
-  l.num_fields = fields.size();
-  std::map<std::string, int> seen;  // canonical role key -> field index
   std::optional<Unit> coord_unit[3], sigma_unit, axis_unit[3];
   std::vector<std::string> description_names;
+};
+
+// A column name that is no role: the error, with the names that would be.
+[[noreturn]] void unknown_column(const ColumnErrors& err, size_t i, const SplitName& name,
+                                 const Frame& frame, const FrameNames& names) {
+  std::string expected = "id, " + names.coord[0][0] + ", " + names.coord[1][0] + ", " +
+                         names.coord[2][0] + ", sigma, s" + names.letters[0][0] + ", s" +
+                         names.letters[1][0] + ", s" + names.letters[2][0] + ", r" +
+                         names.letters[0][0] + names.letters[1][0] + ", code, ...";
+  const std::set<std::string> geodetic_names = {"lat",       "latitude", "lon",   "long",
+                                                "longitude", "phi",      "lambda"};
+  if (frame.kind == FrameKind::kLocal && geodetic_names.count(name.base)) {
+    throw err(i,
+              "a latitude or longitude column, but the file is read in a local frame: it "
+              "looks like geodetic: use --control-frame geodetic (or --model-frame "
+              "geodetic)");
+  }
+  throw err(i, "unknown column name for a " + frame_kind_name(frame) + " frame (expected " +
+                   expected + ")" +
+                   (err.spec.empty() ? "; the line was read as a header since its fields 2-4 are "
+                                       "not numbers (--ignore-columns NAME ignores a column)"
+                                     : ", or skip"));
+}
+
+// The unit a column name states, checked against the column's role.
+std::optional<Unit> stated_unit(const ColumnErrors& err, size_t i, const SplitName& name,
+                                const ColumnRole& r, const Frame& frame) {
+  std::optional<Unit> unit;
+  if (!name.unit) return unit;
+  unit = parse_unit(*name.unit);
+  if (!unit) {
+    throw err(i, "unknown unit \"" + *name.unit + "\" (mm, cm, m, ft, usft; deg for angles)");
+  }
+  if (r.role != Role::kCoord && r.role != Role::kSigma && r.role != Role::kSigmaAxis) {
+    throw err(i, "a unit on a column without a length (only coordinates and sigmas have one)");
+  }
+  if (unit->angle && !(r.role == Role::kCoord && frame.kind == FrameKind::kGeodetic && r.a < 2)) {
+    throw err(i, "unit " + unit->text + " for a length (degrees are for latitude and longitude)");
+  }
+  return unit;
+}
+
+// Puts field i in its role.
+void place_column(NamedColumns& c, const ColumnErrors& err, size_t i, const ColumnRole& r,
+                  const std::optional<Unit>& unit, const Frame& frame) {
+  Layout& l = c.l;
+  const int idx = static_cast<int>(i);
+  switch (r.role) {
+    case Role::kId:
+      l.id = idx;
+      break;
+    case Role::kCoord:
+      l.coord[r.a] = idx;
+      c.coord_unit[r.a] = unit;
+      if (unit && !unit->angle && frame.kind == FrameKind::kGeodetic && r.a < 2) {
+        throw err(i, "unit " + unit->text + ", but latitude and longitude are angles (deg)");
+      }
+      if (unit && !unit->angle && frame.kind != FrameKind::kLocal &&
+          unit->length != LengthUnit::kMetre) {
+        throw err(i, "unit " + unit->text + ", but " + frame_kind_name(frame) +
+                         " coordinates are metres (georient does not convert coordinates: convert "
+                         "the file, or read it in a local frame)");
+      }
+      break;
+    case Role::kSigma:
+      l.sigma = idx;
+      c.sigma_unit = unit;
+      break;
+    case Role::kSigmaAxis:
+      l.sigma_axis[r.a] = idx;
+      c.axis_unit[r.a] = unit;
+      break;
+    case Role::kCorrelation:
+      l.corr[correlation_index(r.a, r.b)] = idx;
+      break;
+    case Role::kDescription:
+      l.descriptions.push_back(idx);
+      c.description_names.push_back(err.spec.empty() ? err.fields[i].text : "description");
+      break;
+    case Role::kSkip:
+      break;
+  }
+}
+
+// Step 1: every field's role and unit; unknown names, bad units and duplicates are errors.
+NamedColumns name_columns(const ColumnErrors& err, const Frame& frame, const ReadOptions& opt) {
+  const std::vector<Field>& fields = err.fields;
+  const std::map<std::string, ColumnRole> vocabulary = header_vocabulary(frame);
+  const FrameNames names = frame_names(frame);
+  std::set<std::string> ignored;
+  if (err.spec.empty()) {
+    for (const std::string& n : opt.ignore_columns) ignored.insert(normalise_name(n));
+  }
+  NamedColumns c;
+  Layout& l = c.l;
+  l.id = -1;
+  for (int& k : l.coord) k = -1;
+  l.num_fields = fields.size();
+  std::map<std::string, int> seen;  // canonical role key -> field index
   for (size_t i = 0; i < fields.size(); ++i) {
     const std::string norm = normalise_name(fields[i].text);
     const SplitName name = split_unit(norm, vocabulary);
@@ -246,90 +342,29 @@ Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const 
       if (ignored.count(norm) || ignored.count(name.base)) {
         continue;  // read as ignored, as --ignore-columns says
       }
-      std::string expected = "id, " + names.coord[0][0] + ", " + names.coord[1][0] + ", " +
-                             names.coord[2][0] + ", sigma, s" + names.letters[0][0] + ", s" +
-                             names.letters[1][0] + ", s" + names.letters[2][0] + ", r" +
-                             names.letters[0][0] + names.letters[1][0] + ", code, ...";
-      const std::set<std::string> geodetic_names = {"lat",       "latitude", "lon",   "long",
-                                                    "longitude", "phi",      "lambda"};
-      if (frame.kind == FrameKind::kLocal && geodetic_names.count(name.base)) {
-        throw err(i,
-                  "a latitude or longitude column, but the file is read in a local frame: it "
-                  "looks like geodetic: use --control-frame geodetic (or --model-frame "
-                  "geodetic)");
-      }
-      throw err(i,
-                "unknown column name for a " + frame_kind_name(frame) + " frame (expected " +
-                    expected + ")" +
-                    (spec.empty() ? "; the line was read as a header since its fields 2-4 are not "
-                                    "numbers (--ignore-columns NAME ignores a column)"
-                                  : ", or skip"));
+      unknown_column(err, i, name, frame, names);
     }
     const ColumnRole r = it->second;
-    std::optional<Unit> unit;
-    if (name.unit) {
-      unit = parse_unit(*name.unit);
-      if (!unit) {
-        throw err(i, "unknown unit \"" + *name.unit + "\" (mm, cm, m, ft, usft; deg for angles)");
-      }
-      if (r.role != Role::kCoord && r.role != Role::kSigma && r.role != Role::kSigmaAxis) {
-        throw err(i, "a unit on a column without a length (only coordinates and sigmas have one)");
-      }
-      if (unit->angle &&
-          !(r.role == Role::kCoord && frame.kind == FrameKind::kGeodetic && r.a < 2)) {
-        throw err(i,
-                  "unit " + unit->text + " for a length (degrees are for latitude and longitude)");
-      }
-    }
+    const std::optional<Unit> unit = stated_unit(err, i, name, r, frame);
     if (r.role != Role::kDescription && r.role != Role::kSkip) {
       const std::string key = std::to_string(static_cast<int>(r.role)) + ":" + std::to_string(r.a) +
                               std::to_string(r.b);
       auto dup = seen.find(key);
       if (dup != seen.end()) {
-        throw err(i, "same meaning as " + std::string(spec.empty() ? "column " : "item ") +
+        throw err(i, "same meaning as " + std::string(err.spec.empty() ? "column " : "item ") +
                          std::to_string(fields[dup->second].column) + " (\"" +
                          fields[dup->second].text + "\")");
       }
       seen[key] = static_cast<int>(i);
     }
-    const int idx = static_cast<int>(i);
-    switch (r.role) {
-      case Role::kId:
-        l.id = idx;
-        break;
-      case Role::kCoord:
-        l.coord[r.a] = idx;
-        coord_unit[r.a] = unit;
-        if (unit && !unit->angle && frame.kind == FrameKind::kGeodetic && r.a < 2) {
-          throw err(i, "unit " + unit->text + ", but latitude and longitude are angles (deg)");
-        }
-        if (unit && !unit->angle && frame.kind != FrameKind::kLocal &&
-            unit->length != LengthUnit::kMetre) {
-          throw err(i,
-                    "unit " + unit->text + ", but " + frame_kind_name(frame) +
-                        " coordinates are metres (georient does not convert coordinates: convert "
-                        "the file, or read it in a local frame)");
-        }
-        break;
-      case Role::kSigma:
-        l.sigma = idx;
-        sigma_unit = unit;
-        break;
-      case Role::kSigmaAxis:
-        l.sigma_axis[r.a] = idx;
-        axis_unit[r.a] = unit;
-        break;
-      case Role::kCorrelation:
-        l.corr[correlation_index(r.a, r.b)] = idx;
-        break;
-      case Role::kDescription:
-        l.descriptions.push_back(idx);
-        description_names.push_back(spec.empty() ? fields[i].text : "description");
-        break;
-      case Role::kSkip:
-        break;
-    }
+    place_column(c, err, i, r, unit, frame);
   }
+  return c;
+}
+
+// Step 2: an id and three coordinates, and a complete set of sigmas and correlations.
+SigmaLayout check_roles(const Layout& l, const Frame& frame, const std::string& spec) {
+  const FrameNames names = frame_names(frame);
   if (l.id < 0) {
     throw LineError{std::string(spec.empty() ? "header" : "--columns \"" + spec + "\"") +
                     " has no id column (id, name, label, point or pt" +
@@ -358,33 +393,44 @@ Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const 
                     " correlations; correlations need all 3 per-axis sigmas and all 3 of r12 r13 "
                     "r23"};
   }
-  l.sigma_layout = l.sigma >= 0    ? SigmaLayout::kIsotropic
-                   : num_corr == 3 ? SigmaLayout::kFull
-                   : num_axis == 3 ? SigmaLayout::kPerAxis
-                                   : SigmaLayout::kNone;
-  // The coordinate unit: metres in Earth-tied frames; in a local frame what the file states.
+  return l.sigma >= 0    ? SigmaLayout::kIsotropic
+         : num_corr == 3 ? SigmaLayout::kFull
+         : num_axis == 3 ? SigmaLayout::kPerAxis
+                         : SigmaLayout::kNone;
+}
+
+// Step 3: the coordinate unit: metres in Earth-tied frames; in a local frame what the file states.
+std::optional<LengthUnit> coordinate_unit(const NamedColumns& c, const ColumnErrors& err,
+                                          const Frame& frame, const ReadOptions& opt) {
+  const Layout& l = c.l;
+  const std::vector<Field>& fields = err.fields;
   std::optional<LengthUnit> unit = opt.coordinate_unit;
   int unit_column = -1;
   if (frame.kind == FrameKind::kLocal) {
     for (int k = 0; k < 3; ++k) {
-      if (!coord_unit[k]) continue;
-      if (unit && *unit != coord_unit[k]->length) {
+      if (!c.coord_unit[k]) continue;
+      if (unit && *unit != c.coord_unit[k]->length) {
         throw err(
             static_cast<size_t>(l.coord[k]),
-            "unit " + coord_unit[k]->text + " disagrees with " +
+            "unit " + c.coord_unit[k]->text + " disagrees with " +
                 (unit_column < 0 ? std::string("the stated coordinate unit ")
                                  : "column " + std::to_string(fields[unit_column].column) + "'s ") +
                 length_unit_name(*unit));
       }
-      unit = coord_unit[k]->length;
+      unit = c.coord_unit[k]->length;
       unit_column = l.coord[k];
     }
   } else {
     unit = LengthUnit::kMetre;
   }
-  format.coordinate_unit = unit;
-  format.description_names = description_names;
-  // Sigmas: geodetic ones are metres along (n, e, u); others in the coordinate unit.
+  return unit;
+}
+
+// Step 4: the factors from the stated sigma units to the coordinate unit (geodetic sigmas are
+// metres along (n, e, u)).
+void sigma_factors(NamedColumns& c, const ColumnErrors& err, const Frame& frame,
+                   const ReadOptions& opt, const std::optional<LengthUnit>& unit) {
+  Layout& l = c.l;
   const std::optional<LengthUnit> sigma_target =
       frame.kind == FrameKind::kGeodetic ? std::optional<LengthUnit>(LengthUnit::kMetre) : unit;
   auto factor = [&](int index, const std::optional<Unit>& stated) {
@@ -406,12 +452,15 @@ Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const 
     }
     return metres_per(*from) / metres_per(*sigma_target);
   };
-  if (l.sigma >= 0) l.sigma_factor = factor(l.sigma, sigma_unit);
+  if (l.sigma >= 0) l.sigma_factor = factor(l.sigma, c.sigma_unit);
   for (int k = 0; k < 3; ++k) {
-    if (l.sigma_axis[k] >= 0) l.sigma_axis_factor[k] = factor(l.sigma_axis[k], axis_unit[k]);
+    if (l.sigma_axis[k] >= 0) l.sigma_axis_factor[k] = factor(l.sigma_axis[k], c.axis_unit[k]);
   }
-  // A trailing description (or skipped) column may be missing, as total stations write them.
-  const int last = static_cast<int>(fields.size()) - 1;
+}
+
+// Step 5: a trailing description (or skipped) column may be missing, as total stations write them.
+void allow_missing_last(Layout& l) {
+  const int last = static_cast<int>(l.num_fields) - 1;
   const bool last_free = l.id != last && l.coord[0] != last && l.coord[1] != last &&
                          l.coord[2] != last && l.sigma != last && l.sigma_axis[0] != last &&
                          l.sigma_axis[1] != last && l.sigma_axis[2] != last && l.corr[0] != last &&
@@ -420,7 +469,22 @@ Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const 
     l.optional_last = true;
     l.last_takes_rest = !l.descriptions.empty() && l.descriptions.back() == last;
   }
-  return l;
+}
+
+}  // namespace
+
+// The layout named by header fields or by --columns (`spec` non-empty): roles, units, checks.
+Layout named_layout(const std::vector<Field>& fields, const Frame& frame, const ReadOptions& opt,
+                    const std::string& spec, CoordinateFormat& format) {
+  const ColumnErrors err{fields, spec};
+  NamedColumns c = name_columns(err, frame, opt);
+  c.l.sigma_layout = check_roles(c.l, frame, spec);
+  const std::optional<LengthUnit> unit = coordinate_unit(c, err, frame, opt);
+  format.coordinate_unit = unit;
+  format.description_names = c.description_names;
+  sigma_factors(c, err, frame, opt, unit);
+  allow_missing_last(c.l);
+  return c.l;
 }
 
 // Header fields of a blank-delimited file: "Easting [m]" was split at the blank; join a

@@ -128,6 +128,11 @@ struct CoordinateReader::Impl {
   }
   bool next(CoordinateRecord& rec);
   void check_duplicate(const CoordinateRecord& rec);
+  // The steps of next(), each throwing LineError for the current line:
+  void detect_delimiter_on(const std::string& content_line);
+  void refuse_header_with_spec(const std::vector<Field>& fields) const;
+  bool read_layout_line(const std::vector<Field>& fields, bool ws);  // true: a header line
+  void fit_field_count(std::vector<Field>& fields, bool ws) const;
 };
 
 CoordinateReader::CoordinateReader(const std::string& path, const Frame& frame,
@@ -193,6 +198,107 @@ void CoordinateReader::Impl::check_duplicate(const CoordinateRecord& rec) {
                   ")"};
 }
 
+void CoordinateReader::Impl::detect_delimiter_on(const std::string& content_line) {
+  format.delimiter = detect_delimiter(content_line, options.decimal_comma);
+  first_content_line = line_no;
+  ns.delimiter = format.delimiter;
+  // --decimal-comma cannot apply to a ','-delimited file (solve's other file, often):
+  // it is read with decimal points, and a split decimal comma there fails the column count.
+  ns.comma_allowed = (options.decimal_comma && format.delimiter != ',') || format.delimiter == ';';
+  if (options.decimal_comma && format.delimiter != ',') {
+    ns.forced = true;
+    ns.separator = NumberStyle::kComma;
+    ns.separator_line = 0;
+  }
+}
+
+// A header line in a file read with --columns: its coordinate fields are no numbers.
+void CoordinateReader::Impl::refuse_header_with_spec(const std::vector<Field>& fields) const {
+  bool header = true;
+  for (int k = 0; k < 3; ++k) {
+    const size_t c = static_cast<size_t>(layout.coord[k]);
+    if (c < fields.size() && looks_numeric(fields[c].text, ns.comma_allowed)) header = false;
+  }
+  if (header) {
+    throw LineError{
+        "this looks like a header line (column " + std::to_string(layout.coord[0] + 1) + " is \"" +
+        (static_cast<size_t>(layout.coord[0]) < fields.size() ? fields[layout.coord[0]].text
+                                                              : std::string()) +
+        "\"), but --columns describes files without one: drop --columns (the "
+        "header names the columns) or the header line"};
+  }
+}
+
+// The first data or header line of a file without --columns fixes the layout: a header (none of
+// the fields 2..4 reads as a value) names the columns, else the file is id c1 c2 c3.
+bool CoordinateReader::Impl::read_layout_line(const std::vector<Field>& fields, bool ws) {
+  bool header = fields.size() >= 2;
+  for (size_t k = 1; k < std::min<size_t>(fields.size(), 4); ++k) {
+    bool value = looks_numeric(fields[k].text, ns.comma_allowed);
+    if (!value && frame.kind == FrameKind::kGeodetic && k < 3) {
+      try {
+        GeographicLib::DMS::flag ind;
+        decode_dms(fields[k].text, ind);
+        value = true;
+      } catch (const std::exception&) {
+      }
+    }
+    if (value) header = false;
+  }
+  layout_known = true;
+  if (header) {
+    layout = named_layout(ws ? join_units(fields) : fields, frame, options, "", format);
+    format.has_header = true;
+    header_line = line_no;
+    return true;
+  }
+  if (fields.size() != 4) {
+    const bool split_numbers = split_decimal_commas(fields, 4, format.delimiter);
+    if (fields.size() < 4) {
+      throw LineError{std::to_string(fields.size()) + " columns, expected 4 (id c1 c2 c3)"};
+    }
+    throw LineError{std::to_string(fields.size()) +
+                    " columns and no header: name the columns with a header line (e.g. "
+                    "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file "
+                    "without either has exactly id c1 c2 c3" +
+                    (split_numbers ? kCommaFileHint : "")};
+  }
+  layout = Layout{};
+  format.coordinate_unit = frame.kind == FrameKind::kLocal
+                               ? options.coordinate_unit
+                               : std::optional<LengthUnit>(LengthUnit::kMetre);
+  return false;
+}
+
+// A line with another number of fields than the layout: a missing optional last column, a
+// description with blanks in a blank-delimited file, or an error naming the expected count.
+void CoordinateReader::Impl::fit_field_count(std::vector<Field>& fields, bool ws) const {
+  if (fields.size() == layout.num_fields) return;
+  const bool short_ok = layout.optional_last && fields.size() + 1 == layout.num_fields;
+  const bool long_ok = layout.last_takes_rest && ws && fields.size() > layout.num_fields;
+  if (long_ok) {
+    Field& last = fields[layout.num_fields - 1];
+    for (size_t k = layout.num_fields; k < fields.size(); ++k) {
+      last.text += " " + fields[k].text;
+    }
+    fields.resize(layout.num_fields);
+  } else if (!short_ok) {
+    const size_t expected = layout.num_fields;
+    const bool split_numbers = split_decimal_commas(fields, expected, format.delimiter);
+    std::string reference;
+    if (spec_layout) {
+      reference = " as --columns says";
+    } else if (format.has_header) {
+      reference = " as in the header (line " + std::to_string(header_line) + ")";
+    } else {
+      reference = " as on the first data line (line " +
+                  std::to_string(records == 0 ? line_no : first_record_line) + ")";
+    }
+    throw LineError{std::to_string(fields.size()) + " columns, expected " +
+                    std::to_string(expected) + reference + (split_numbers ? kCommaFileHint : "")};
+  }
+}
+
 bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
   if (finished) return false;
   std::streambuf* sb = in->rdbuf();
@@ -217,19 +323,8 @@ bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
         // Skip blank and comment lines before detecting the delimiter on real content.
         const size_t first = line.find_first_not_of(" \t\r\v\f");
         if (first == std::string::npos || line[first] == '#') continue;
-        format.delimiter = detect_delimiter(line, options.decimal_comma);
-        first_content_line = line_no;
+        detect_delimiter_on(line);
         first_line = true;
-        ns.delimiter = format.delimiter;
-        // --decimal-comma cannot apply to a ','-delimited file (solve's other file, often):
-        // it is read with decimal points, and a split decimal comma there fails the column count.
-        ns.comma_allowed =
-            (options.decimal_comma && format.delimiter != ',') || format.delimiter == ';';
-        if (options.decimal_comma && format.delimiter != ',') {
-          ns.forced = true;
-          ns.separator = NumberStyle::kComma;
-          ns.separator_line = 0;
-        }
       }
       const bool ws = format.delimiter == ' ';
       // A tab on the line where ',' was detected: a tab file with decimal commas, most likely.
@@ -237,87 +332,9 @@ bool CoordinateReader::Impl::next(CoordinateRecord& rec) {
       std::vector<Field> fields =
           tokenize(line, format.delimiter, first_content_line, ns.forced, tab_hint);
       if (fields.empty()) continue;
-      if (first_line && spec_layout) {
-        // A header line in a file read with --columns: its coordinate fields are no numbers.
-        bool header = true;
-        for (int k = 0; k < 3; ++k) {
-          const size_t c = static_cast<size_t>(layout.coord[k]);
-          if (c < fields.size() && looks_numeric(fields[c].text, ns.comma_allowed)) header = false;
-        }
-        if (header) {
-          throw LineError{"this looks like a header line (column " +
-                          std::to_string(layout.coord[0] + 1) + " is \"" +
-                          (static_cast<size_t>(layout.coord[0]) < fields.size()
-                               ? fields[layout.coord[0]].text
-                               : std::string()) +
-                          "\"), but --columns describes files without one: drop --columns (the "
-                          "header names the columns) or the header line"};
-        }
-      }
-      if (!layout_known) {
-        // Header: none of the fields 2..4 reads as a value.
-        bool header = fields.size() >= 2;
-        for (size_t k = 1; k < std::min<size_t>(fields.size(), 4); ++k) {
-          bool value = looks_numeric(fields[k].text, ns.comma_allowed);
-          if (!value && frame.kind == FrameKind::kGeodetic && k < 3) {
-            try {
-              GeographicLib::DMS::flag ind;
-              decode_dms(fields[k].text, ind);
-              value = true;
-            } catch (const std::exception&) {
-            }
-          }
-          if (value) header = false;
-        }
-        layout_known = true;
-        if (header) {
-          layout = named_layout(ws ? join_units(fields) : fields, frame, options, "", format);
-          format.has_header = true;
-          header_line = line_no;
-          continue;
-        }
-        if (fields.size() != 4) {
-          const bool split_numbers = split_decimal_commas(fields, 4, format.delimiter);
-          if (fields.size() < 4) {
-            throw LineError{std::to_string(fields.size()) + " columns, expected 4 (id c1 c2 c3)"};
-          }
-          throw LineError{std::to_string(fields.size()) +
-                          " columns and no header: name the columns with a header line (e.g. "
-                          "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file "
-                          "without either has exactly id c1 c2 c3" +
-                          (split_numbers ? kCommaFileHint : "")};
-        }
-        layout = Layout{};
-        format.coordinate_unit = frame.kind == FrameKind::kLocal
-                                     ? options.coordinate_unit
-                                     : std::optional<LengthUnit>(LengthUnit::kMetre);
-      }
-      if (fields.size() != layout.num_fields) {
-        const bool short_ok = layout.optional_last && fields.size() + 1 == layout.num_fields;
-        const bool long_ok = layout.last_takes_rest && ws && fields.size() > layout.num_fields;
-        if (long_ok) {
-          Field& last = fields[layout.num_fields - 1];
-          for (size_t k = layout.num_fields; k < fields.size(); ++k) {
-            last.text += " " + fields[k].text;
-          }
-          fields.resize(layout.num_fields);
-        } else if (!short_ok) {
-          const size_t expected = layout.num_fields;
-          const bool split_numbers = split_decimal_commas(fields, expected, format.delimiter);
-          std::string reference;
-          if (spec_layout) {
-            reference = " as --columns says";
-          } else if (format.has_header) {
-            reference = " as in the header (line " + std::to_string(header_line) + ")";
-          } else {
-            reference = " as on the first data line (line " +
-                        std::to_string(records == 0 ? line_no : first_record_line) + ")";
-          }
-          throw LineError{std::to_string(fields.size()) + " columns, expected " +
-                          std::to_string(expected) + reference +
-                          (split_numbers ? kCommaFileHint : "")};
-        }
-      }
+      if (first_line && spec_layout) refuse_header_with_spec(fields);
+      if (!layout_known && read_layout_line(fields, ws)) continue;
+      fit_field_count(fields, ws);
       rec = parse_record(fields, layout, frame, line_no, ns, options.keep_descriptions);
       check_duplicate(rec);
       if (records == 0) first_record_line = line_no;

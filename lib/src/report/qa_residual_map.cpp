@@ -143,13 +143,10 @@ MapLayout layout_map(std::vector<MapPoint>& pts) {
 
 }  // namespace
 
-/// The <svg> element of the map (no XML declaration), for the standalone file and the HTML page.
-std::string map_svg_element(const SolveReport& r) {
-  const AxisNames names = axis_names(r.fit_frame);
-  std::vector<MapPoint> pts = map_points(r);
-  const MapLayout m = layout_map(pts);
-  const char* u = unit_name(r);
-  std::string s;
+namespace {
+
+// The <svg> element's start and the title block.
+void map_title(std::string& s, const SolveReport& r, const MapLayout& m, const AxisNames& names) {
   s += fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" class=\"residual-map\" "
       "width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" font-family=\"{2}\" "
@@ -173,8 +170,11 @@ std::string map_svg_element(const SolveReport& r) {
       r.rejected_ids().empty() ? std::string()
                                : fmt::format(" in the fit ({} rejected)", r.rejected_ids().size()),
       r.check_summary.count);
+}
 
-  // Map frame and grid.
+// The map frame with its grid and axis labels, or the reason why there is nothing to draw.
+void map_grid(std::string& s, const SolveReport& r, const MapLayout& m,
+              const std::vector<MapPoint>& pts, const AxisNames& names, const char* u) {
   s += fmt::format(
       "<rect class=\"map-frame\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#f7f8f5\" "
       "stroke=\"#3a3a3a\" stroke-width=\"1\"/>\n",
@@ -221,8 +221,11 @@ std::string map_svg_element(const SolveReport& r) {
         px(m.frame_x + m.frame_w / 2), px(m.frame_y + m.frame_h / 2),
         status_name(r.estimate.status), esc(r.estimate.reason));
   }
+}
 
-  // Arrows first, then symbols and labels on top.
+// The residual vectors: arrows first, then symbols and labels on top.
+void map_vectors(std::string& s, const MapLayout& m, const std::vector<MapPoint>& pts,
+                 const AxisNames& names, const char* u) {
   s += "<g class=\"arrows\">\n";
   for (const MapPoint& p : pts) {
     const double x = m.x(p.xy(0)), y = m.y(p.xy(1));
@@ -276,10 +279,12 @@ std::string map_svg_element(const SolveReport& r) {
     }
   }
   s += "</g>\n";
+}
 
-  // Legend panel: north arrow, symbols, scale bars, RMS.
+// The legend panel's frame, north arrow and symbols, from `ly` down (`ly` ends below them).
+void legend_symbols(std::string& s, const SolveReport& r, const MapLayout& m,
+                    const AxisNames& names, double& ly) {
   const double lx = m.panel_x;
-  double ly = m.frame_y;
   s += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" stroke=\"#bbbbbb\" "
       "stroke-width=\"0.8\"/>\n",
@@ -349,7 +354,11 @@ std::string map_svg_element(const SolveReport& r) {
       "fill=\"#1a1a1a\">arrows exaggerated &#215;{}</text>\n",
       px(lx + 22), px(ly), factor_label(m.factor));
   ly += 30;
+}
 
+// The map scale bar and the residual scale bar.
+void legend_scale_bars(std::string& s, const SolveReport& r, const MapLayout& m, double& ly) {
+  const double lx = m.panel_x;
   // Map scale bar: the largest 1-2-5 length up to 170 px, four alternating segments.
   {
     const double len = floor_125(170.0 / m.k);
@@ -396,7 +405,12 @@ std::string map_svg_element(const SolveReport& r) {
         px(lx), px(ly + 17), px(lx + w), px(ly + 17), length_label(len, r.unit));
     ly += 42;
   }
-  // RMS figures.
+}
+
+// The RMS figures at the bottom of the legend.
+void legend_rms(std::string& s, const SolveReport& r, const MapLayout& m, const char* u,
+                double& ly) {
+  const double lx = m.panel_x;
   s += fmt::format(
       "<text x=\"{}\" y=\"{}\" font-size=\"11\" font-weight=\"bold\" "
       "fill=\"#1a1a1a\">RMS (horizontal / vertical)</text>\n",
@@ -418,6 +432,25 @@ std::string map_svg_element(const SolveReport& r) {
         "{:.3f} {}</text>\n",
         px(lx), px(ly), esc(r.control_summary.largest_id), r.control_summary.largest, u);
   }
+}
+
+}  // namespace
+
+/// The <svg> element of the map (no XML declaration), for the standalone file and the HTML page.
+std::string map_svg_element(const SolveReport& r) {
+  const AxisNames names = axis_names(r.fit_frame);
+  std::vector<MapPoint> pts = map_points(r);
+  const MapLayout m = layout_map(pts);
+  const char* u = unit_name(r);
+  std::string s;
+  map_title(s, r, m, names);
+  map_grid(s, r, m, pts, names, u);
+  map_vectors(s, m, pts, names, u);
+  // Legend panel: north arrow, symbols, scale bars, RMS.
+  double ly = m.frame_y;
+  legend_symbols(s, r, m, names, ly);
+  legend_scale_bars(s, r, m, ly);
+  legend_rms(s, r, m, u, ly);
   s += "</svg>\n";
   return s;
 }
