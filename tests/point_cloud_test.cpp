@@ -1062,5 +1062,28 @@ TEST(PointCloudReference, ReadsStanfordXyzWithNormals) {
   EXPECT_EQ(a.col(34834), Eigen::Vector3d(-0.05504, 0.05731, 0.016991));  // last line
 }
 
+// An integer field of an ascii PLY becomes binary through text.hpp's parse_number: integral
+// floats ("3.0", "1e2") are values, a token with two signs is not (it was once read as 3).
+TEST_F(PointCloudTest, AsciiIntegerFieldsToBinaryTakeOneSign) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+      "property double z\nproperty uchar red\nend_header\n";
+  PointCloudOptions o;
+  o.output_format = PointCloudFormat::kPlyBinaryLittleEndian;
+  put(path("ok.ply"), head + "1 2 3 +7\n4 5 6 1e2\n");
+  transform_point_cloud(path("ok.ply"), path("ok_bin.ply"), kIdentity, o);
+  const std::string out = slurp(path("ok_bin.ply"));
+  const std::size_t data = out.find("end_header\n") + 11;
+  ASSERT_EQ(out.size(), data + 2 * 25);  // x y z as doubles, red as one byte
+  EXPECT_EQ(static_cast<unsigned char>(out[data + 24]), 7);
+  EXPECT_EQ(static_cast<unsigned char>(out[data + 49]), 100);
+  put(path("signs.ply"), head + "1 2 3 7\n4 5 6 ++3\n");
+  EXPECT_THAT(
+      [&] { transform_point_cloud(path("signs.ply"), path("signs_bin.ply"), kIdentity, o); },
+      ::testing::ThrowsMessage<Error>(
+          HasSubstr(":10: vertex 1: property \"red\" (\"++3\"): not a value of its type")));
+  EXPECT_FALSE(fs::exists(path("signs_bin.ply")));
+}
+
 }  // namespace
 }  // namespace georient
