@@ -14,28 +14,21 @@
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
 #include "georient/transform.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 
 namespace camera_io {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
+std::string_view trim(std::string_view s) { return text::trim(s); }
 
 std::vector<std::string_view> split_blanks(std::string_view line) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    while (i < line.size() && text::is_blank(line[i])) ++i;
     const std::size_t b = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    while (i < line.size() && !text::is_blank(line[i])) ++i;
     if (i > b) out.push_back(line.substr(b, i - b));
   }
   return out;
@@ -54,42 +47,46 @@ std::vector<std::string_view> split_fields(std::string_view line, char delimiter
   return out;
 }
 
+namespace {
+// The message of a field that is not the number asked for, from the toolkit's cause.
+[[noreturn]] void bad_number(text::NumberError e, std::string_view field, const std::string& where,
+                             const char* what, const std::string& expected) {
+  const std::string quoted = std::string(what) + " (\"" + std::string(field) + "\")";
+  switch (e) {
+    case text::NumberError::kOutOfRange:
+      throw Error(where + ": " + quoted +
+                  (expected.empty() ? " overflows a double" : " is not " + expected));
+    case text::NumberError::kNotFinite:
+      throw Error(where + ": " + quoted + " is not finite");
+    default:
+      throw Error(where + ": " + quoted + " is not " + (expected.empty() ? "a number" : expected));
+  }
+}
+}  // namespace
+
 double parse_double(std::string_view field, const std::string& where, const char* what) {
   double v = 0.0;
-  const char* b = field.data();
-  const char* e = b + field.size();
-  if (b != e && *b == '+') ++b;  // from_chars takes no '+'
-  const auto r = std::from_chars(b, e, v);
-  if (r.ec == std::errc::result_out_of_range) {
-    throw Error(where + ": " + what + " (\"" + std::string(field) + "\") overflows a double");
-  }
-  if (r.ec != std::errc() || r.ptr != e || field.empty()) {
-    throw Error(where + ": " + what + " (\"" + std::string(field) + "\") is not a number");
-  }
-  if (!std::isfinite(v)) {
-    throw Error(where + ": " + what + " (\"" + std::string(field) + "\") is not finite");
-  }
+  const text::NumberError e = text::parse_finite(field, v);
+  if (e != text::NumberError::kNone) bad_number(e, field, where, what, "");
   return v;
 }
 
 std::uint64_t parse_unsigned(std::string_view field, const std::string& where, const char* what,
                              std::uint64_t max) {
+  const std::string expected =
+      "an unsigned integer" +
+      (max == ~std::uint64_t{0} ? std::string() : " <= " + std::to_string(max));
   std::uint64_t v = 0;
-  const auto r = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (r.ec != std::errc() || r.ptr != field.data() + field.size() || field.empty() || v > max) {
-    throw Error(where + ": " + what + " (\"" + std::string(field) +
-                "\") is not an unsigned integer" +
-                (max == ~std::uint64_t{0} ? std::string() : " <= " + std::to_string(max)));
-  }
+  const text::NumberError e = text::parse_number(field, v);
+  if (e != text::NumberError::kNone) bad_number(e, field, where, what, expected);
+  if (v > max) bad_number(text::NumberError::kOutOfRange, field, where, what, expected);
   return v;
 }
 
 std::int64_t parse_signed(std::string_view field, const std::string& where, const char* what) {
   std::int64_t v = 0;
-  const auto r = std::from_chars(field.data(), field.data() + field.size(), v);
-  if (r.ec != std::errc() || r.ptr != field.data() + field.size() || field.empty()) {
-    throw Error(where + ": " + what + " (\"" + std::string(field) + "\") is not an integer");
-  }
+  const text::NumberError e = text::parse_number(field, v);
+  if (e != text::NumberError::kNone) bad_number(e, field, where, what, "an integer");
   return v;
 }
 

@@ -10,17 +10,12 @@
 
 #include "georient/camera_model.hpp"
 #include "georient/error.hpp"
+#include "text/text.hpp"
 
 namespace georient::camera_io {
 
-// Shortest decimal that reads back to the same double (std::to_chars), as the point-cloud and
-// transform-file writers print; TODO(coordinator): one shared formatter once the text toolkit
-// lands.
-inline std::string number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+// Shortest decimal that reads back to the same double (the text toolkit's, as every writer).
+inline std::string number(double v) { return text::shortest(v); }
 
 // Blank-separated fields of a line (a trailing '\r' is a blank).
 std::vector<std::string_view> split_blanks(std::string_view line);
