@@ -1,0 +1,11 @@
+# `solve` holds a few hundred bytes per point (issue 13 item 7): 250 000 points under
+# `ulimit -v 180000` (kB of address space, binary and libraries included). Measured on AMD EPYC,
+# Release: the columnar pipeline (solve_pipeline.hpp) needs 110-120 MB, the code before it
+# (two CoordinateFile objects and a Matched copy, ~690 bytes per point) 250-260 MB and fails
+# with std::bad_alloc. Not under sanitizers: ASan reserves terabytes of address space.
+if(NOT GEORIENT_SANITIZE)
+  add_test(NAME cli.solve_memory_250k
+    COMMAND ${GEORIENT_BASH} ${_src}/solve_memory.sh ${_bin} ${_work}/solve_memory 180000)
+  set_tests_properties(cli.solve_memory_250k PROPERTIES LABELS cli TIMEOUT 120
+    FIXTURES_REQUIRED cli_inputs)
+endif()
