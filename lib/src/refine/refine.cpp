@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -48,14 +49,14 @@ class WeightedPair {
  public:
   WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
                const Eigen::Matrix3d& sqrt_information)
-      : p_(source_shifted), q_(target_shifted), sqrt_information_(sqrt_information) {}
+      : p_(source_shifted), q_(target_shifted), a_(sqrt_information) {}
   WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
                const Eigen::Matrix3d& target_covariance, const Eigen::Matrix3d& source_covariance)
       : p_(source_shifted),
         q_(target_shifted),
         errors_in_variables_(true),
-        target_covariance_(target_covariance),
-        source_covariance_(source_covariance) {}
+        a_(target_covariance),
+        b_(source_covariance) {}
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
@@ -66,20 +67,20 @@ class WeightedPair {
               T* residual) const {
     if (!errors_in_variables_) {
       Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
-      r = sqrt_information_.cast<T>() * e;
+      r = a_.cast<T>() * e;
       return;
     }
-    const Eigen::Matrix<T, 3, 3> c =
-        target_covariance_.cast<T>() + linear * source_covariance_.cast<T>() * linear.transpose();
+    const Eigen::Matrix<T, 3, 3> c = a_.cast<T>() + linear * b_.cast<T>() * linear.transpose();
     whiten_by_cholesky(c, e, residual);
   }
 
   Eigen::Vector3d p_;
   Eigen::Vector3d q_;
   bool errors_in_variables_ = false;
-  Eigen::Matrix3d sqrt_information_ = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d target_covariance_ = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
+  // Plain: the sqrt information L^-1; errors in variables: Sigma_target, and b_ = Sigma_source
+  // (two matrices, not three: a block per point, so 72 bytes a point).
+  Eigen::Matrix3d a_;
+  Eigen::Matrix3d b_ = Eigen::Matrix3d::Zero();
 };
 
 // Residual of one control point for the rigid and similarity models.
@@ -108,18 +109,6 @@ class SimilarityResidual : public WeightedPair {
     whiten(linear, e, residual);
     return true;
   }
-
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                                     const Eigen::Matrix3d& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<SimilarityResidual, 3, 4, 3, 1>(
-        new SimilarityResidual(p, q, sqrt_information));
-  }
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                                     const Eigen::Matrix3d& target_covariance,
-                                     const Eigen::Matrix3d& source_covariance) {
-    return new ceres::AutoDiffCostFunction<SimilarityResidual, 3, 4, 3, 1>(
-        new SimilarityResidual(p, q, target_covariance, source_covariance));
-  }
 };
 
 // Residual of one control point for the affine model: with p' = source - p0, q' = target - q0,
@@ -139,18 +128,28 @@ class AffineResidual : public WeightedPair {
     whiten(Eigen::Matrix<T, 3, 3>(a), e, residual);
     return true;
   }
+};
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                                     const Eigen::Matrix3d& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<AffineResidual, 3, 9, 3>(
-        new AffineResidual(p, q, sqrt_information));
+// The residual blocks of one problem, functors and cost functions each in one array: no heap
+// allocation per block beyond Ceres' own residual block (and the cost function's 3 block sizes).
+template <typename Functor, int... Sizes>
+class ResidualBlocks {
+ public:
+  using Cost = ceres::AutoDiffCostFunction<Functor, 3, Sizes...>;
+  explicit ResidualBlocks(std::size_t n) {
+    functors_.reserve(n);  // never reallocated: the Problem keeps pointers into both arrays
+    costs_.reserve(n);
   }
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                                     const Eigen::Matrix3d& target_covariance,
-                                     const Eigen::Matrix3d& source_covariance) {
-    return new ceres::AutoDiffCostFunction<AffineResidual, 3, 9, 3>(
-        new AffineResidual(p, q, target_covariance, source_covariance));
+  template <typename... Args>
+  ceres::CostFunction* add(const Args&... args) {
+    functors_.emplace_back(args...);
+    costs_.emplace_back(&functors_.back(), ceres::DO_NOT_TAKE_OWNERSHIP);
+    return &costs_.back();
   }
+
+ private:
+  std::vector<Functor> functors_;
+  std::vector<Cost> costs_;
 };
 
 // Cost, gradient max-norm and the scale-free relative gradient at the current parameter values.
@@ -164,11 +163,55 @@ Evaluation evaluate(ceres::Problem& problem) {
   Evaluation ev;
   std::vector<double> residuals;
   std::vector<double> gradient;
-  ceres::CRSMatrix jacobian;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &ev.cost, &residuals, &gradient, &jacobian);
-  std::vector<double> column_sq(jacobian.num_cols, 0.0);
-  for (std::size_t k = 0; k < jacobian.values.size(); ++k) {
-    column_sq[jacobian.cols[k]] += jacobian.values[k] * jacobian.values[k];
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &ev.cost, &residuals, &gradient, nullptr);
+  // The Jacobian's column norms block by block: the whole sparse Jacobian would cost ~500 bytes a
+  // point. Rows in block order and columns in the order the parameter blocks were first used, as
+  // in Problem::Evaluate's Jacobian (same sums, same order).
+  std::vector<ceres::ResidualBlockId> blocks;
+  problem.GetResidualBlocks(&blocks);
+  std::vector<double*> parameters;  // in the order of first use
+  std::vector<int> offset{0};
+  std::vector<double*> block_parameters;
+  for (const ceres::ResidualBlockId block : blocks) {
+    problem.GetParameterBlocksForResidualBlock(block, &block_parameters);
+    for (double* x : block_parameters) {
+      if (std::find(parameters.begin(), parameters.end(), x) != parameters.end()) continue;
+      parameters.push_back(x);
+      offset.push_back(offset.back() + problem.ParameterBlockTangentSize(x));
+    }
+  }
+  std::vector<double> column_sq(static_cast<std::size_t>(offset.back()), 0.0);
+  std::vector<std::vector<double>> jacobian_storage;
+  std::vector<double*> jacobians;
+  std::vector<int> column;  // first column of each of the block's parameter blocks
+  double block_residuals[3];
+  for (const ceres::ResidualBlockId block : blocks) {
+    problem.GetParameterBlocksForResidualBlock(block, &block_parameters);
+    const std::size_t m = block_parameters.size();
+    jacobian_storage.resize(m);
+    jacobians.assign(m, nullptr);
+    column.assign(m, 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto at = std::find(parameters.begin(), parameters.end(), block_parameters[k]);
+      const std::size_t index = static_cast<std::size_t>(at - parameters.begin());
+      column[k] = offset[index];
+      // A constant block (the scale of the rigid model) has a zero column.
+      if (problem.IsParameterBlockConstant(block_parameters[k])) continue;
+      jacobian_storage[k].resize(static_cast<std::size_t>(3 * (offset[index + 1] - offset[index])));
+      jacobians[k] = jacobian_storage[k].data();
+    }
+    double cost = 0.0;
+    problem.EvaluateResidualBlock(block, true, &cost, block_residuals, jacobians.data());
+    for (int r = 0; r < 3; ++r) {
+      for (std::size_t k = 0; k < m; ++k) {
+        if (jacobians[k] == nullptr) continue;
+        const int width = static_cast<int>(jacobian_storage[k].size() / 3);
+        for (int c = 0; c < width; ++c) {
+          const double v = jacobians[k][r * width + c];
+          column_sq[static_cast<std::size_t>(column[k] + c)] += v * v;
+        }
+      }
+    }
   }
   double residual_sq = 0.0;
   for (double r : residuals) residual_sq += r * r;
@@ -273,7 +316,16 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     log_scale = std::log(start_scale);
   }
 
-  ceres::Problem problem;
+  // The blocks and losses outlive the Problem, which does not own them (no ownership map either).
+  ResidualBlocks<SimilarityResidual, 4, 3, 1> similarity_blocks(
+      affine ? 0 : static_cast<std::size_t>(num_used));
+  ResidualBlocks<AffineResidual, 9, 3> affine_blocks(affine ? static_cast<std::size_t>(num_used)
+                                                            : 0);
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
   const bool eiv = !obs.source_covariances.empty();
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!obs.used(i)) continue;
@@ -288,15 +340,16 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     ceres::CostFunction* cost = nullptr;
     if (eiv) {
       const Eigen::Matrix3d source_cov = flip * obs.source_covariances[i] * flip;
-      cost = affine ? AffineResidual::Create(p, q, target_cov, source_cov)
-                    : SimilarityResidual::Create(p, q, target_cov, source_cov);
+      cost = affine ? affine_blocks.add(p, q, target_cov, source_cov)
+                    : similarity_blocks.add(p, q, target_cov, source_cov);
     } else {
       // sqrt information L^-1 (lower triangular): |L^-1 e|^2 = e^T C^-1 e.
       const Eigen::Matrix3d sqrt_information = llt.matrixL().solve(Eigen::Matrix3d::Identity());
-      cost = affine ? AffineResidual::Create(p, q, sqrt_information)
-                    : SimilarityResidual::Create(p, q, sqrt_information);
+      cost = affine ? affine_blocks.add(p, q, sqrt_information)
+                    : similarity_blocks.add(p, q, sqrt_information);
     }
     ceres::LossFunction* loss = make_loss(options.loss, point_sigma);
+    if (loss != nullptr) losses.emplace_back(loss);
     if (affine) {
       problem.AddResidualBlock(cost, loss, linear, shift);
     } else {
