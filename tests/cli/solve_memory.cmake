@@ -4,8 +4,7 @@
 # (two CoordinateFile objects and a Matched copy, ~690 bytes per point) 250-260 MB and fails
 # with std::bad_alloc. With --refine (a Ceres problem of 250 000 residual blocks) under
 # `ulimit -v 350000`: now 250-300 MB, before 400-450 MB (the reading above, a heap-allocated
-# functor of three 3x3
-# matrices per block, the whole sparse Jacobian for the certificate's column norms).
+# functor of three 3x3 matrices per block, the whole sparse Jacobian for the column norms).
 # Not under sanitizers: ASan reserves terabytes of address space.
 if(NOT GEORIENT_SANITIZE)
   add_test(NAME cli.solve_memory_250k
