@@ -218,7 +218,10 @@ struct SolveReport {
   std::string adjustment_error;
 };
 
-/// Runs the solve job. Throws georient::Error for unreadable or inconsistent input.
+/// Runs the solve job. Throws georient::Error for unreadable or inconsistent input; errors of
+/// the request alone (option combinations, column specs) before any file is opened. Memory:
+/// about 360-380 bytes per point (280 of them the report's PointResidual), plus about 700 per
+/// point in the fit while Ceres runs (docs/PERFORMANCE.md).
 SolveReport run_solve(const SolveRequest& request);
 
 /// The transform file `apply` reads: model frame -> fit frame (-> control frame).

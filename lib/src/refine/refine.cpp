@@ -159,14 +159,11 @@ struct Evaluation {
   double relative_gradient = 0.0;
 };
 
-Evaluation evaluate(ceres::Problem& problem) {
-  Evaluation ev;
-  std::vector<double> residuals;
-  std::vector<double> gradient;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &ev.cost, &residuals, &gradient, nullptr);
-  // The Jacobian's column norms block by block: the whole sparse Jacobian would cost ~500 bytes a
-  // point. Rows in block order and columns in the order the parameter blocks were first used, as
-  // in Problem::Evaluate's Jacobian (same sums, same order).
+// The squared column norms of the Jacobian (tangent space), summed block by block: the whole
+// sparse Jacobian of Problem::Evaluate would cost ~500 bytes a point. Rows in block order and
+// columns in the order the parameter blocks were first used, as in that Jacobian (same sums, same
+// order); a constant block (the scale of the rigid model) has zero columns.
+std::vector<double> jacobian_column_squares(ceres::Problem& problem) {
   std::vector<ceres::ResidualBlockId> blocks;
   problem.GetResidualBlocks(&blocks);
   std::vector<double*> parameters;  // in the order of first use
@@ -195,13 +192,14 @@ Evaluation evaluate(ceres::Problem& problem) {
       const auto at = std::find(parameters.begin(), parameters.end(), block_parameters[k]);
       const std::size_t index = static_cast<std::size_t>(at - parameters.begin());
       column[k] = offset[index];
-      // A constant block (the scale of the rigid model) has a zero column.
       if (problem.IsParameterBlockConstant(block_parameters[k])) continue;
       jacobian_storage[k].resize(static_cast<std::size_t>(3 * (offset[index + 1] - offset[index])));
       jacobians[k] = jacobian_storage[k].data();
     }
     double cost = 0.0;
-    problem.EvaluateResidualBlock(block, true, &cost, block_residuals, jacobians.data());
+    if (!problem.EvaluateResidualBlock(block, true, &cost, block_residuals, jacobians.data())) {
+      throw Error("refine: Ceres could not evaluate a residual block's Jacobian");
+    }
     for (int r = 0; r < 3; ++r) {
       for (std::size_t k = 0; k < m; ++k) {
         if (jacobians[k] == nullptr) continue;
@@ -213,6 +211,15 @@ Evaluation evaluate(ceres::Problem& problem) {
       }
     }
   }
+  return column_sq;
+}
+
+Evaluation evaluate(ceres::Problem& problem) {
+  Evaluation ev;
+  std::vector<double> residuals;
+  std::vector<double> gradient;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &ev.cost, &residuals, &gradient, nullptr);
+  const std::vector<double> column_sq = jacobian_column_squares(problem);
   double residual_sq = 0.0;
   for (double r : residuals) residual_sq += r * r;
   const double residual_norm = std::sqrt(residual_sq);
