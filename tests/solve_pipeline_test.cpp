@@ -131,6 +131,25 @@ TEST_F(SolvePipeline, PairsByIdInModelOrderAndListsTheRest) {
   }
 }
 
+TEST_F(SolvePipeline, CovariancesFollowTheirPointsWhenUnpairedOnesAreDropped) {
+  SolveRequest q;
+  q.model_path = write("m.csv", "id,x,y,z,sigma\nA,1,2,3,0.1\nC,7,8,9,0.2\nD,1,1,1,0.3\n");
+  q.control_path = write("c.csv", "id,x,y,z,sx,sy,sz\nD,10,11,12,1,2,3\nA,13,14,15,4,5,6\n");
+  q.adjustment.refine = true;  // an adjustment keeps the covariances
+  q.weighting = Weighting::kSigma;
+  const PairedPoints p = read_and_match(q);
+  ASSERT_EQ(p.size(), 2);
+  EXPECT_EQ(p.ids[1], "D");
+  ASSERT_EQ(p.model_covariance.size(), 2u);
+  ASSERT_EQ(p.control_covariance.size(), 2u);
+  EXPECT_EQ(p.model_covariance[1], Eigen::Matrix3d(0.09 * Eigen::Matrix3d::Identity()));
+  EXPECT_EQ(p.control_covariance[0], Eigen::Vector3d(16, 25, 36).asDiagonal().toDenseMatrix());
+  EXPECT_EQ(p.control_covariance[1], Eigen::Vector3d(1, 4, 9).asDiagonal().toDenseMatrix());
+  EXPECT_EQ(p.control_trace, (std::vector<double>{77, 14}));
+  EXPECT_TRUE(p.model_sigmas);
+  EXPECT_TRUE(p.control_sigmas);
+}
+
 TEST_F(SolvePipeline, IdListKeepsTheMaskedIdsInOrder) {
   IdList ids;
   for (const char* id : {"alpha", "", "b", "gamma_delta_epsilon_long_id", "z"}) ids.push_back(id);

@@ -19,7 +19,11 @@ void IdList::keep(const std::vector<bool>& mask) {
   for (std::size_t i = 0; i < end_.size(); ++i) {
     const std::size_t end = end_[i];
     if (mask[i]) {
-      std::copy(chars_.begin() + begin, chars_.begin() + end, chars_.begin() + chars);  // leftwards
+      if (chars != begin) {  // leftwards: the destination starts before the source
+        std::copy(chars_.begin() + static_cast<std::ptrdiff_t>(begin),
+                  chars_.begin() + static_cast<std::ptrdiff_t>(end),
+                  chars_.begin() + static_cast<std::ptrdiff_t>(chars));
+      }
       chars += end - begin;
       end_[out++] = chars;
     }
