@@ -29,6 +29,7 @@ if(NOT TARGET GeographicLib::GeographicLib)
     IMPORTED_LOCATION "${GeographicLib_LIBRARIES}"
     INTERFACE_INCLUDE_DIRECTORIES "${GeographicLib_INCLUDE_DIRS}")
 endif()
+find_package(PROJ CONFIG REQUIRED)  # CRS definitions, datum transformations, geoid grids
 find_package(nlohmann_json 3 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(fmt REQUIRED)

@@ -47,8 +47,9 @@ georient_module(georient_io
   PUBLIC_DEPS georient_core PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
-georient_module(georient_geodesy SOURCES src/geodesy/geodesy.cpp src/geodesy/coordinate_file.cpp
-  PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib)
+georient_module(georient_geodesy SOURCES src/geodesy/geodesy.cpp src/geodesy/crs.cpp
+  src/geodesy/coordinate_file.cpp
+  PUBLIC_DEPS georient_core PRIVATE_DEPS GeographicLib::GeographicLib PROJ::proj)
 
 # Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
 georient_module(georient_refine

@@ -11,7 +11,7 @@ packages=(
   libeigen3-dev libceres-dev libgeographiclib-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  proj-bin
+  libproj-dev proj-data proj-bin
 )
 case "${1:-}" in
   --sanitizers) packages+=(clang libclang-rt-14-dev) ;;

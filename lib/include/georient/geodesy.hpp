@@ -19,6 +19,20 @@
 //                            enu_from_ecef_rotation (GeographicLib::LocalCartesian's convention).
 //   local     (x, y, z)      plain Cartesian coordinates (a photogrammetric model); no geodesy,
 //                            to_ecef/from_ecef throw.
+//   crs       any coordinate reference system PROJ knows (EPSG:2056, EPSG:32632+5773, a PROJ
+//                            string, WKT, PROJJSON): the three numbers are the CRS's axes in its
+//                            own order and units (northing first for EPSG:2193, US survey feet
+//                            for EPSG:2263, degrees for geographic CRSs); a CRS without vertical
+//                            axis is extended by an ellipsoidal height (PROJ's promotion to 3D),
+//                            a vertical CRS means heights above its geoid (PROJ's grid).
+//                            to_ecef gives the ECEF of the CRS's own geodetic datum (CH1903+ for
+//                            EPSG:2056), through PROJ operations created with ballpark
+//                            transformations forbidden; a missing grid is an Error naming it.
+//
+// ECEF, geodetic and ENU frames may be tied to the datum of a CRS instead of an ellipsoid
+// ("ecef@EPSG:2056", "enu:46.9,7.4,500@EPSG:2056"): the ellipsoid is then the datum's, and a
+// conversion to a frame of another datum goes through a PROJ datum transformation
+// (convert_columns).
 //
 // Ellipsoids: WGS84 (a = 6378137 m, f = 1/298.257223563) and GRS80 (a = 6378137 m,
 // f = 1/298.257222101). The ellipsoid only affects the geodetic <-> Cartesian formulas; no datum
@@ -43,8 +57,10 @@
 // Layer: geodesy (target georient_geodesy, sources in lib/src/geodesy/; docs/ARCHITECTURE.md).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -75,6 +91,7 @@ enum class FrameKind {
   kGeodetic,  ///< latitude (deg), longitude (deg), ellipsoidal height (m)
   kUtmUps,    ///< easting, northing (m), ellipsoidal height (m); zone 1..60 UTM, zone 0 UPS
   kEnu,       ///< east, north, up (m) at a geodetic origin
+  kCrs,       ///< a PROJ coordinate reference system (Frame::crs): its axes, units and datum
 };
 
 /// A coordinate frame. Build it with the factory functions or parse_frame.
@@ -85,6 +102,10 @@ struct Frame {
   bool north = true;                        ///< kUtmUps: hemisphere
   /// kEnu: the origin's latitude (deg), longitude (deg) and ellipsoidal height (m).
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  /// kCrs: the CRS definition (an authority code such as "EPSG:2056+5728", a PROJ string, or
+  /// one-line PROJJSON). kEcef, kGeodetic, kEnu: when not empty, the CRS whose geodetic datum
+  /// (and so ellipsoid) the frame is on; `ellipsoid` is then unused.
+  std::string crs;
 
   static Frame local();
   static Frame ecef(Ellipsoid ellipsoid = Ellipsoid::kWgs84);
@@ -95,6 +116,9 @@ struct Frame {
   /// Throws georient::Error for a latitude outside [-90, 90] or non-finite values.
   static Frame enu(double lat0_deg, double lon0_deg, double h0_m,
                    Ellipsoid ellipsoid = Ellipsoid::kWgs84);
+  /// A kCrs frame; `definition` as parse_frame accepts it (throws georient::Error when PROJ does
+  /// not know it, or it is not a CRS of geodetic meaning: vertical-only, engineering, ...).
+  static Frame from_crs(std::string_view definition);
 
   bool operator==(const Frame& other) const;
   bool operator!=(const Frame& other) const { return !(*this == other); }
@@ -111,13 +135,97 @@ struct Frame {
 ///     hemisphere:= "N" | "S"
 ///     ellipsoid := "wgs84" | "grs80"                          default wgs84
 ///
-/// Examples: `ecef:grs80`, `utm:33S:grs80`, `enu:47.1,8.5,420`. Throws georient::Error with the
-/// offending part for anything else (unknown kind, zone 0 or 61, hemisphere X, latitude 91, ...).
+///                | crs                                         a kCrs frame
+///                | ("ecef" | "geodetic" | "enu:" lat "," lon "," h) "@" crs   on a CRS's datum
+///     crs       := AUTHORITY ":" CODE ["+" CODE]   e.g. EPSG:2056, EPSG:2056+5728 (compound)
+///                | "+proj=..."                      a PROJ string (+type=crs is implied)
+///                | WKT (PROJCRS[...], COMPOUNDCRS[...], PROJCS[...], ...) | PROJJSON ({...})
+///                | "@" path                         a file holding WKT or PROJJSON
+///
+/// Examples: `ecef:grs80`, `utm:33S:grs80`, `enu:47.1,8.5,420`, `EPSG:32632+5773`. Throws
+/// georient::Error with the offending part for anything else (unknown kind, zone 0 or 61,
+/// hemisphere X, latitude 91, a CRS PROJ does not know, an unreadable @file, ...).
 Frame parse_frame(std::string_view spec);
 
 /// The canonical specification of `frame`; parse_frame(to_string(f)) == f exactly (origin values
 /// are printed with the shortest decimal representation that reads back to the same double).
+/// A CRS given as WKT or @file is canonically one-line PROJJSON; codes and PROJ strings stay.
 std::string to_string(const Frame& frame);
+
+/// to_string, but every CRS written out as one-line PROJJSON, so that the string needs no
+/// database to be read back (the transform file's frames).
+std::string to_self_contained_string(const Frame& frame);
+
+/// A short human label: to_string for the built-in kinds, "NAME (EPSG:CODE)" for a CRS.
+std::string frame_label(const Frame& frame);
+
+/// Directories searched for PROJ grids (and proj.db) before PROJ's own search path (PROJ_DATA,
+/// then the installation's data directory): `--grid-dir`. Network access is never enabled.
+/// Call it before any CRS frame is used; it applies to CRS frames resolved afterwards.
+void set_grid_directories(const std::vector<std::string>& directories);
+
+/// One axis of a frame, for reports: name, abbreviation and unit ("Northing", "N", "metre").
+struct AxisDescription {
+  std::string name;
+  std::string abbreviation;
+  std::string unit;
+};
+
+/// What a frame's numbers mean, for reports.
+struct FrameDescription {
+  std::string name;                   ///< frame_label
+  std::vector<AxisDescription> axes;  ///< three axes, in file order
+  /// "ellipsoidal (GRS 1980)", "orthometric: EGM96 height (geoid grid of the operation)", or
+  /// "none (local frame)".
+  std::string height_system;
+  /// True when the heights are ellipsoidal only because the frame has no vertical CRS: heights
+  /// that are in fact orthometric cannot be detected (docs/USER_GUIDE.md).
+  bool ellipsoidal_height_assumed = false;
+  std::string datum;  ///< the geodetic datum's name ("" for local frames)
+};
+FrameDescription describe_frame(const Frame& frame);
+
+/// A PROJ coordinate operation georient uses, for reports.
+struct CoordinateOperation {
+  std::string source, target;  ///< frame labels
+  std::string name;            ///< PROJ's name, e.g. "Inverse of UTM zone 32N + ..."
+  std::string pipeline;        ///< its PROJ string (+proj=pipeline ...), runnable by cct
+  /// Its stated accuracy in metres; std::nullopt when PROJ states none (conversions are exact,
+  /// a transformation of unknown accuracy is reported as such).
+  std::optional<double> accuracy_m;
+  bool datum_change = false;  ///< it contains a transformation (not only conversions)
+  std::string area;           ///< its area of use
+  /// What the user must know: a better operation skipped for a missing grid, ...
+  std::vector<std::string> notes;
+};
+
+/// The operation from a CRS frame to the ECEF of its datum (what to_ecef applies). Throws for a
+/// frame that is not kCrs, and, like to_ecef, when no operation without ballpark exists or a
+/// grid it needs is missing (the message names the grid and where to put it).
+CoordinateOperation crs_operation(const Frame& crs_frame);
+
+/// The ECEF, geodetic and tangent frames on the datum of an Earth-tied `frame` (for a CRS:
+/// "ecef@DEF", ...; for the built-in kinds: the same ellipsoid). Throw for a local frame.
+Frame ecef_frame_of(const Frame& frame);
+Frame geodetic_frame_of(const Frame& frame);
+Frame enu_frame_of(const Frame& frame, double lat0_deg, double lon0_deg, double h0_m);
+
+/// True when a conversion between the two Earth-tied frames needs a datum transformation: they
+/// lie on different datums, and at least one of them is tied to a CRS (the built-in kinds are
+/// never shifted against each other, see the file comment).
+bool needs_datum_change(const Frame& from, const Frame& to);
+
+/// The datum transformation convert_columns uses from the datum of `from` to that of `to`, chosen
+/// for points near `near_ecef` (ECEF of `from`'s datum). Built-in frames are taken as WGS 84
+/// (EPSG:4978) when on wgs84; a grs80 one is an Error (name the realisation as a CRS instead).
+/// Throws when PROJ offers only a ballpark or a needed grid is missing.
+CoordinateOperation datum_operation(const Frame& from, const Frame& to,
+                                    const Eigen::Vector3d& near_ecef);
+
+/// Converts points (columns) between Earth-tied frames through ECEF, with datum_operation when
+/// needs_datum_change. Throws georient::Error naming the 0-based column of a failing point.
+Eigen::Matrix3Xd convert_columns(const Frame& from, const Frame& to,
+                                 const Eigen::Matrix3Xd& coords);
 
 /// True for every frame tied to the Earth (all but kLocal).
 bool is_geographic(const Frame& frame);
@@ -136,7 +244,8 @@ Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& ecef);
 Eigen::Matrix3Xd to_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& coords);
 Eigen::Matrix3Xd from_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& ecef);
 
-/// Converts coordinates from one geographic frame to another through ECEF (no datum shift).
+/// Converts coordinates from one geographic frame to another through ECEF (no datum shift
+/// between built-in frames; a CRS datum change as convert_columns).
 Eigen::Vector3d convert(const Frame& from, const Frame& to, const Eigen::Vector3d& coords);
 
 /// Rotation ECEF -> ENU at geodetic latitude/longitude (degrees): its rows are the east, north and
@@ -167,7 +276,7 @@ class LocalTangentFrame {
   /// R: rows are the E, N, U unit vectors in ECEF.
   const Eigen::Matrix3d& rotation() const { return rotation_; }
   Ellipsoid ellipsoid() const { return ellipsoid_; }
-  /// The kEnu Frame of this origin.
+  /// The kEnu Frame of this origin (on the CRS datum of the frame it was built from, if any).
   Frame frame() const;
 
   Eigen::Vector3d enu_from_ecef(const Eigen::Vector3d& ecef) const;
@@ -189,6 +298,7 @@ class LocalTangentFrame {
   Eigen::Vector3d origin_ecef_;
   Eigen::Matrix3d rotation_;
   Ellipsoid ellipsoid_;
+  std::string crs_;  // the CRS whose datum the origin is on (Frame::crs), or empty
 };
 
 /// Geodetic (lat, lon, h) of the mean of ECEF points (the columns of `ecef`), the natural origin
@@ -198,6 +308,8 @@ class LocalTangentFrame {
 /// Throws georient::Error for an empty or non-finite input.
 Eigen::Vector3d geodetic_centroid(const Eigen::Matrix3Xd& ecef,
                                   Ellipsoid ellipsoid = Ellipsoid::kWgs84);
+/// The same on the ellipsoid of an Earth-tied frame's datum (ecef in ecef_frame_of(frame)).
+Eigen::Vector3d geodetic_centroid(const Eigen::Matrix3Xd& ecef, const Frame& frame);
 
 /// Grid convergence and point scale of a UTM/UPS projection at a point.
 struct GridScale {
@@ -221,7 +333,9 @@ GridScale grid_scale(const Frame& frame, double lat_deg, double lon_deg);
 /// by the convergence g,
 /// divided by the point scale k and lengthened for the height h above the ellipsoid:
 /// de = (N+h)/(N k) (cos g dE + sin g dN), dn = (M+h)/(M k) (-sin g dE + cos g dN), du = dh,
-/// with N, M the prime-vertical and meridian radii of curvature.
+/// with N, M the prime-vertical and meridian radii of curvature. For kCrs the increments are metres
+/// along each CRS axis (the reader's sigmas are metres): the columns of PROJ's numerical Jacobian
+/// normalised to unit length.
 Eigen::Matrix3d ecef_jacobian(const Frame& frame, const Eigen::Vector3d& coords);
 
 }  // namespace georient

@@ -400,6 +400,8 @@ struct ColumnRole {
   int a = 0, b = 0;  // slot(s)
 };
 
+std::string lower_ascii(std::string s);
+
 struct FrameNames {
   std::vector<std::string> coord[3];    // names of the coordinate columns, canonical first
   std::vector<std::string> letters[3];  // axis letters for sigma/correlation names
@@ -423,6 +425,23 @@ FrameNames frame_names(const Frame& frame) {
     case FrameKind::kGeodetic:
       return {{{"lat", "latitude", "phi"}, {"lon", "long", "longitude", "lambda"}, height},
               {{"lat", "n"}, {"lon", "e"}, {"h", "u"}}};
+    case FrameKind::kCrs: {  // the CRS's own axis names, in its order (northing first, ...)
+      FrameNames n;
+      const FrameDescription d = describe_frame(frame);
+      for (std::size_t k = 0; k < 3 && k < d.axes.size(); ++k) {
+        const std::string a = lower_ascii(d.axes[k].abbreviation);
+        const std::string name = lower_ascii(d.axes[k].name);
+        n.coord[k] = {a};
+        if (name != a) n.coord[k].push_back(name);
+        n.letters[k] = {a};
+      }
+      for (const std::string& h : height) {
+        if (std::find(n.coord[2].begin(), n.coord[2].end(), h) == n.coord[2].end()) {
+          n.coord[2].push_back(h);
+        }
+      }
+      return n;
+    }
   }
   return {};
 }

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <vector>
 
+#include "crs_internal.hpp"
 #include "georient/error.hpp"
 
 namespace georient {
@@ -65,6 +66,26 @@ const gl::PolarStereographic& ups_projection(Ellipsoid e) {
                                             ellipsoid_parameters(Ellipsoid::kGrs80).f,
                                             gl::Constants::UPS_k0());
   return e == Ellipsoid::kWgs84 ? wgs84 : grs80;
+}
+
+// The ellipsoid of an Earth-centred frame: the CRS datum's when it is tied to one.
+const gl::Geocentric& geocentric(const Frame& f) {
+  return f.crs.empty() ? geocentric(f.ellipsoid) : crs_detail::datum_ellipsoid(f.crs);
+}
+
+// The CRS standing for a frame's datum in datum comparisons (built-in wgs84: WGS 84).
+std::string datum_key(const Frame& f) {
+  if (!f.crs.empty()) return f.crs;
+  if (f.kind == FrameKind::kLocal) {
+    throw Error("frame 'local' has no datum: no conversion to a CRS");
+  }
+  if (f.ellipsoid == Ellipsoid::kGrs80) {
+    throw Error("frame '" + to_string(f) +
+                "' names an ellipsoid (grs80), not a datum: to convert between it and a CRS, give "
+                "the frame as a CRS (e.g. EPSG:4937 for ETRS89 geographic 3-D, EPSG:25832 for "
+                "ETRS89 / UTM 32N)");
+  }
+  return crs_detail::kWgs84Geocentric;
 }
 
 void check_finite(const Eigen::Vector3d& v, const char* what) {
@@ -261,18 +282,28 @@ Frame Frame::enu(double lat0_deg, double lon0_deg, double h0_m, Ellipsoid ellips
   return f;
 }
 
+Frame Frame::from_crs(std::string_view definition) {
+  const std::string quoted = "frame '" + std::string(trim(definition)) + "': ";
+  Frame f;
+  f.kind = FrameKind::kCrs;
+  f.crs = crs_detail::canonical_definition(definition, quoted);
+  return f;
+}
+
 bool Frame::operator==(const Frame& other) const {
-  if (kind != other.kind) return false;
+  if (kind != other.kind || crs != other.crs) return false;
   switch (kind) {
     case FrameKind::kLocal:
       return true;
     case FrameKind::kEcef:
     case FrameKind::kGeodetic:
-      return ellipsoid == other.ellipsoid;
+      return ellipsoid == other.ellipsoid || !crs.empty();
     case FrameKind::kUtmUps:
       return ellipsoid == other.ellipsoid && zone == other.zone && north == other.north;
     case FrameKind::kEnu:
-      return ellipsoid == other.ellipsoid && origin == other.origin;
+      return (ellipsoid == other.ellipsoid || !crs.empty()) && origin == other.origin;
+    case FrameKind::kCrs:
+      return true;  // crs compared above
   }
   return false;
 }
@@ -280,6 +311,23 @@ bool Frame::operator==(const Frame& other) const {
 Frame parse_frame(std::string_view spec_in) {
   const std::string_view spec = trim(spec_in);
   const std::string quoted = "frame '" + std::string(spec) + "': ";
+  if (crs_detail::looks_like_crs(spec)) return Frame::from_crs(spec);
+  {
+    // ecef@CRS, geodetic@CRS, enu:lat,lon,h@CRS: a built-in kind on a CRS's datum.
+    const std::size_t at = spec.find('@');
+    if (at != std::string_view::npos && at > 0) {
+      const std::string head = lower(trim(spec.substr(0, at)));
+      if (head == "ecef" || head == "geodetic" || head.rfind("enu:", 0) == 0) {
+        Frame f = parse_frame(spec.substr(0, at));
+        if (f.crs.empty() && f.ellipsoid != Ellipsoid::kWgs84) {
+          throw Error(quoted + "an ellipsoid and a CRS datum together");
+        }
+        f.crs = Frame::from_crs(spec.substr(at + 1)).crs;
+        f.ellipsoid = Ellipsoid::kWgs84;
+        return f;
+      }
+    }
+  }
   std::vector<std::string_view> parts = split(spec, ':');
   const std::string kind = lower(trim(parts[0]));
 
@@ -363,10 +411,43 @@ Frame parse_frame(std::string_view spec_in) {
     return Frame::enu(v[0], v[1], v[2], ellipsoid);
   }
   throw Error(quoted + "unknown frame kind '" + std::string(trim(parts[0])) +
-              "' (expected local, ecef, geodetic, utm, ups or enu)");
+              "' (expected local, ecef, geodetic, utm, ups, enu, or a CRS such as EPSG:2056, "
+              "EPSG:32632+5773, a PROJ string, WKT, PROJJSON or @file)");
+}
+
+namespace {
+std::string frame_string(const Frame& frame, bool self_contained) {
+  if (frame.kind == FrameKind::kCrs) {
+    return self_contained ? crs_detail::self_contained(frame.crs) : frame.crs;
+  }
+  if (!frame.crs.empty()) {
+    Frame plain = frame;
+    plain.crs.clear();
+    plain.ellipsoid = Ellipsoid::kWgs84;
+    std::string s = to_string(plain);
+    s = s.substr(0, s.rfind(':'));  // no ellipsoid: the datum's
+    return s + "@" + (self_contained ? crs_detail::self_contained(frame.crs) : frame.crs);
+  }
+  return to_string(frame);
+}
+}  // namespace
+
+std::string to_self_contained_string(const Frame& frame) { return frame_string(frame, true); }
+
+std::string frame_label(const Frame& frame) {
+  if (frame.kind == FrameKind::kCrs) return crs_detail::label(frame.crs);
+  if (!frame.crs.empty()) {
+    Frame plain = frame;
+    plain.crs.clear();
+    plain.ellipsoid = Ellipsoid::kWgs84;
+    std::string s = to_string(plain);
+    return s.substr(0, s.rfind(':')) + " on the datum of " + crs_detail::label(frame.crs);
+  }
+  return to_string(frame);
 }
 
 std::string to_string(const Frame& frame) {
+  if (frame.kind == FrameKind::kCrs || !frame.crs.empty()) return frame_string(frame, false);
   const std::string ell = ":" + std::string(ellipsoid_name(frame.ellipsoid));
   switch (frame.kind) {
     case FrameKind::kLocal:
@@ -381,6 +462,8 @@ std::string to_string(const Frame& frame) {
     case FrameKind::kEnu:
       return "enu:" + fmt_num(frame.origin.x()) + "," + fmt_num(frame.origin.y()) + "," +
              fmt_num(frame.origin.z()) + ell;
+    case FrameKind::kCrs:
+      break;
   }
   return "?";
 }
@@ -396,8 +479,10 @@ Eigen::Vector3d to_ecef(const Frame& frame, const Eigen::Vector3d& c) {
       return c;
     case FrameKind::kGeodetic:
       check_latitude(c.x());
-      geocentric(frame.ellipsoid).Forward(c.x(), c.y(), c.z(), x.x(), x.y(), x.z());
+      geocentric(frame).Forward(c.x(), c.y(), c.z(), x.x(), x.y(), x.z());
       return x;
+    case FrameKind::kCrs:
+      return crs_detail::to_ecef(frame.crs, c).col(0);
     case FrameKind::kUtmUps: {
       double lat = 0.0, lon = 0.0;
       grid_reverse(frame, c.x(), c.y(), lat, lon);
@@ -420,8 +505,10 @@ Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& ecef) {
     case FrameKind::kEcef:
       return ecef;
     case FrameKind::kGeodetic:
-      geocentric(frame.ellipsoid).Reverse(ecef.x(), ecef.y(), ecef.z(), g.x(), g.y(), g.z());
+      geocentric(frame).Reverse(ecef.x(), ecef.y(), ecef.z(), g.x(), g.y(), g.z());
       return g;
+    case FrameKind::kCrs:
+      return crs_detail::from_ecef(frame.crs, ecef).col(0);
     case FrameKind::kUtmUps: {
       geocentric(frame.ellipsoid).Reverse(ecef.x(), ecef.y(), ecef.z(), g.x(), g.y(), g.z());
       const Grid grid = grid_forward(frame, g.x(), g.y());
@@ -437,6 +524,14 @@ Eigen::Vector3d from_ecef(const Frame& frame, const Eigen::Vector3d& ecef) {
 
 Eigen::Matrix3Xd to_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& coords) {
   Eigen::Matrix3Xd out(3, coords.cols());
+  if (frame.kind == FrameKind::kCrs) {  // one PROJ call for all points
+    for (Eigen::Index i = 0; i < coords.cols(); ++i) {
+      if (!coords.col(i).allFinite()) {
+        throw Error("point " + std::to_string(i) + ": coordinates are not finite");
+      }
+    }
+    return crs_detail::to_ecef(frame.crs, coords);
+  }
   if (frame.kind == FrameKind::kEnu) {  // one tangent frame for all points
     check_finite(frame.origin, "ENU origin");
     return LocalTangentFrame(frame).ecef_from_enu_columns(coords);
@@ -454,6 +549,10 @@ Eigen::Matrix3Xd to_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& coo
 Eigen::Matrix3Xd from_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& ecef) {
   Eigen::Matrix3Xd out(3, ecef.cols());
   if (frame.kind == FrameKind::kEnu) return LocalTangentFrame(frame).enu_from_ecef_columns(ecef);
+  if (frame.kind == FrameKind::kCrs) {
+    if (!ecef.allFinite()) throw Error("ECEF coordinates are not finite");
+    return crs_detail::from_ecef(frame.crs, ecef);
+  }
   for (Eigen::Index i = 0; i < ecef.cols(); ++i) {
     try {
       out.col(i) = from_ecef(frame, Eigen::Vector3d(ecef.col(i)));
@@ -466,7 +565,105 @@ Eigen::Matrix3Xd from_ecef_columns(const Frame& frame, const Eigen::Matrix3Xd& e
 
 Eigen::Vector3d convert(const Frame& from, const Frame& to, const Eigen::Vector3d& coords) {
   if (from == to) return coords;
+  if (needs_datum_change(from, to)) return convert_columns(from, to, coords).col(0);
   return from_ecef(to, to_ecef(from, coords));
+}
+
+bool needs_datum_change(const Frame& from, const Frame& to) {
+  check_geographic(from);
+  check_geographic(to);
+  if (from.crs.empty() && to.crs.empty()) return false;
+  return !crs_detail::same_datum(datum_key(from), datum_key(to));
+}
+
+CoordinateOperation datum_operation(const Frame& from, const Frame& to,
+                                    const Eigen::Vector3d& near_ecef) {
+  return crs_detail::datum_operation(datum_key(from), datum_key(to), near_ecef);
+}
+
+Eigen::Matrix3Xd convert_columns(const Frame& from, const Frame& to,
+                                 const Eigen::Matrix3Xd& coords) {
+  if (from == to) return coords;
+  Eigen::Matrix3Xd ecef = to_ecef_columns(from, coords);
+  if (needs_datum_change(from, to)) {
+    ecef = crs_detail::change_datum(datum_key(from), datum_key(to), ecef);
+  }
+  return from_ecef_columns(to, ecef);
+}
+
+FrameDescription describe_frame(const Frame& frame) {
+  if (frame.kind == FrameKind::kCrs) return crs_detail::describe(frame.crs);
+  FrameDescription d;
+  d.name = frame_label(frame);
+  const std::string ell = frame.crs.empty()
+                              ? (frame.ellipsoid == Ellipsoid::kWgs84 ? "WGS 84" : "GRS 1980")
+                              : crs_detail::describe(frame.crs).datum;
+  auto axes = [&](std::initializer_list<AxisDescription> a) { d.axes.assign(a); };
+  switch (frame.kind) {
+    case FrameKind::kLocal:
+      axes({{"x", "x", "model unit"}, {"y", "y", "model unit"}, {"z", "z", "model unit"}});
+      d.height_system = "none (local frame)";
+      return d;
+    case FrameKind::kEcef:
+      axes({{"Geocentric X", "X", "metre"},
+            {"Geocentric Y", "Y", "metre"},
+            {"Geocentric Z", "Z", "metre"}});
+      d.height_system = "none (geocentric X, Y, Z)";
+      break;
+    case FrameKind::kGeodetic:
+      axes({{"Latitude", "lat", "degree"},
+            {"Longitude", "lon", "degree"},
+            {"Ellipsoidal height", "h", "metre"}});
+      break;
+    case FrameKind::kUtmUps:
+      axes({{"Easting", "E", "metre"},
+            {"Northing", "N", "metre"},
+            {"Ellipsoidal height", "h", "metre"}});
+      break;
+    case FrameKind::kEnu:
+      axes({{"East", "e", "metre"}, {"North", "n", "metre"}, {"Up", "u", "metre"}});
+      d.height_system = "up along the ellipsoid normal at the origin (" + ell + ")";
+      break;
+    case FrameKind::kCrs:
+      break;
+  }
+  d.datum = ell;
+  if (d.height_system.empty()) {
+    d.height_system = "ellipsoidal (" + ell +
+                      "), assumed: the frame has no vertical CRS (orthometric heights cannot be "
+                      "detected; use a compound CRS such as EPSG:32632+5773)";
+    d.ellipsoidal_height_assumed = true;
+  }
+  return d;
+}
+
+CoordinateOperation crs_operation(const Frame& crs_frame) {
+  if (crs_frame.kind != FrameKind::kCrs) {
+    throw Error("crs_operation: frame '" + to_string(crs_frame) + "' is not a CRS frame");
+  }
+  return crs_detail::operation(crs_frame.crs);
+}
+
+Frame ecef_frame_of(const Frame& frame) {
+  check_geographic(frame);
+  Frame f = Frame::ecef(frame.crs.empty() ? frame.ellipsoid : Ellipsoid::kWgs84);
+  f.crs = frame.crs;
+  return f;
+}
+
+Frame geodetic_frame_of(const Frame& frame) {
+  check_geographic(frame);
+  Frame f = Frame::geodetic(frame.crs.empty() ? frame.ellipsoid : Ellipsoid::kWgs84);
+  f.crs = frame.crs;
+  return f;
+}
+
+Frame enu_frame_of(const Frame& frame, double lat0_deg, double lon0_deg, double h0_m) {
+  check_geographic(frame);
+  Frame f =
+      Frame::enu(lat0_deg, lon0_deg, h0_m, frame.crs.empty() ? frame.ellipsoid : Ellipsoid::kWgs84);
+  f.crs = frame.crs;
+  return f;
 }
 
 Eigen::Matrix3d enu_from_ecef_rotation(double lat_deg, double lon_deg) {
@@ -498,10 +695,19 @@ LocalTangentFrame::LocalTangentFrame(const Frame& enu_frame)
                             ? enu_frame.origin.x()
                             : throw Error("LocalTangentFrame: frame '" + to_string(enu_frame) +
                                           "' is not an enu frame"),
-                        enu_frame.origin.y(), enu_frame.origin.z(), enu_frame.ellipsoid) {}
+                        enu_frame.origin.y(), enu_frame.origin.z(), enu_frame.ellipsoid) {
+  if (!enu_frame.crs.empty()) {  // the origin on the CRS datum's ellipsoid
+    crs_ = enu_frame.crs;
+    geocentric(enu_frame).Forward(origin_geodetic_.x(), origin_geodetic_.y(), origin_geodetic_.z(),
+                                  origin_ecef_.x(), origin_ecef_.y(), origin_ecef_.z());
+  }
+}
 
 Frame LocalTangentFrame::frame() const {
-  return Frame::enu(origin_geodetic_.x(), origin_geodetic_.y(), origin_geodetic_.z(), ellipsoid_);
+  Frame f =
+      Frame::enu(origin_geodetic_.x(), origin_geodetic_.y(), origin_geodetic_.z(), ellipsoid_);
+  f.crs = crs_;
+  return f;
 }
 
 Eigen::Vector3d LocalTangentFrame::enu_from_ecef(const Eigen::Vector3d& ecef) const {
@@ -531,6 +737,18 @@ Eigen::Vector3d geodetic_centroid(const Eigen::Matrix3Xd& ecef, Ellipsoid ellips
   return g;
 }
 
+Eigen::Vector3d geodetic_centroid(const Eigen::Matrix3Xd& ecef, const Frame& frame) {
+  check_geographic(frame);
+  if (frame.crs.empty()) return geodetic_centroid(ecef, frame.ellipsoid);
+  if (ecef.cols() == 0) throw Error("geodetic_centroid: no points");
+  if (!ecef.allFinite()) throw Error("geodetic_centroid: non-finite ECEF coordinates");
+  const Eigen::Vector3d ref = ecef.col(0);
+  const Eigen::Vector3d mean = ref + (ecef.colwise() - ref).rowwise().mean();
+  Eigen::Vector3d g;
+  geocentric(frame).Reverse(mean.x(), mean.y(), mean.z(), g.x(), g.y(), g.z());
+  return g;
+}
+
 GridScale grid_scale(const Frame& frame, double lat_deg, double lon_deg) {
   if (frame.kind != FrameKind::kUtmUps) {
     throw Error("grid_scale: frame '" + to_string(frame) + "' is not a UTM/UPS frame");
@@ -545,6 +763,8 @@ Eigen::Matrix3d ecef_jacobian(const Frame& frame, const Eigen::Vector3d& c) {
   switch (frame.kind) {
     case FrameKind::kEcef:
       return Eigen::Matrix3d::Identity();
+    case FrameKind::kCrs:
+      return crs_detail::jacobian(frame.crs, c);
     case FrameKind::kEnu:
       return LocalTangentFrame(frame).rotation().transpose();
     case FrameKind::kGeodetic: {
