@@ -22,6 +22,7 @@ struct ApplyArgs {
   std::string transform, input, output, to, input_type = "auto", output_type;
   ReadArgs read;  // coordinate files only (cli.hpp)
   int decimals = -1;
+  std::vector<std::string> grid_dirs;
 };
 
 void add_options(CLI::App& app, ApplyArgs& a) {
@@ -34,7 +35,10 @@ void add_options(CLI::App& app, ApplyArgs& a) {
       ->required();
   s->add_option("output", a.output, "Output file (written atomically)")->required();
   s->add_option("--to", a.to,
-                "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N");
+                "Output frame (default: the transform's target frame), e.g. geodetic, utm:32N, "
+                "or any CRS (EPSG:2056+5728, PROJ string, WKT, PROJJSON, @FILE): a datum change "
+                "goes through PROJ, never a ballpark");
+  add_grid_dir_option(*s, a.grid_dirs);
   s->add_option("--input-type", a.input_type,
                 "auto (clouds: PLY and PCD by their first bytes, and .ply .pcd .xyz .pts "
                 "files; else coordinates; LAS is refused), coordinates, cloud");
@@ -128,6 +132,28 @@ Frame file_frame(const std::string& spec, const std::string& path, const char* k
   }
 }
 
+// The PROJ operations an apply used and the output's height system, on stdout: a CRS
+// conversion or datum change is never silent.
+void print_operations(const TransformFile& tf, const Frame& out, std::int64_t points) {
+  if (out.kind == FrameKind::kLocal) return;
+  std::cout << "georient apply: output heights: " << describe_frame(out).height_system << "\n";
+  const Frame fit = parse_frame(tf.effective_fit_frame());
+  if (points == 0 || fit.kind == FrameKind::kLocal) return;
+  auto print = [](const CoordinateOperation& op) {
+    std::cout << "georient apply: PROJ op " << op.source << " -> " << op.target << ": " << op.name
+              << "; accuracy "
+              << (op.accuracy_m ? std::to_string(*op.accuracy_m) + " m"
+                                : std::string(op.datum_change ? "unknown" : "exact"))
+              << "\n  " << op.pipeline << "\n";
+    for (const std::string& n : op.notes) std::cout << "georient apply: note: " << n << "\n";
+  };
+  // Cached by the run: the operation the points went through.
+  if (needs_datum_change(fit, out)) {
+    print(datum_operation(fit, out, to_ecef(fit, Eigen::Vector3d::Zero())));
+  }
+  if (out.kind == FrameKind::kCrs) print(crs_operation(out));
+}
+
 int run(const ApplyArgs& a) {
   check_outputs({{"the transform", a.transform}, {"the input", a.input}},
                 {{"the output", a.output}}, false);
@@ -170,6 +196,7 @@ int run(const ApplyArgs& a) {
     throw UsageError("--output-type applies to point clouds only");
   }
 
+  use_grid_dirs(a.grid_dirs);
   const TransformFile tf = read_transform_file(a.transform);
   const Frame source_frame = file_frame(tf.source_frame, a.transform, "source_frame");
   // The fit frame is parsed again in apply_transform; checked here so that a bad one names the
@@ -185,12 +212,13 @@ int run(const ApplyArgs& a) {
     const PointCloudResult r = transform_point_cloud(
         a.input, a.output, [&](PointCloudChunk& chunk) { map(chunk); }, options);
     std::cout << "georient apply: " << r.points << " points -> " << a.output << " ("
-              << to_string(out_frame) << ", " << point_cloud_format_name(r.output_format) << ")";
+              << frame_label(out_frame) << ", " << point_cloud_format_name(r.output_format) << ")";
     if (!r.normals.empty()) std::cout << "; normals " << r.normals << " mapped";
     if (r.no_return > 0) {
       std::cout << "; " << r.no_return << " NaN \"no return\" points kept as NaN";
     }
     std::cout << "\n";
+    print_operations(tf, out_frame, r.points);
     if (r.unnamed_columns >= 3) {
       std::cerr << "georient apply: note: " << a.input << " has " << 3 + r.unnamed_columns
                 << " columns and no header line: the columns after x y z were copied unchanged "
@@ -203,13 +231,14 @@ int run(const ApplyArgs& a) {
   CoordinateApplyOptions o;
   o.read = read_options(a.read, source_frame, a.read.columns);
   if (a.decimals >= 0) o.decimals = a.decimals;
-  o.comment = "georient apply " + a.transform + " -> " + to_string(out_frame);
+  o.comment = "georient apply " + a.transform + " -> " + frame_label(out_frame);
   AtomicOutputFile out(a.output);
   const CoordinateApplyResult r = apply_to_coordinate_file(tf, out_frame, a.input, out.stream(), o);
   out.commit();
   for (const std::string& w : r.warnings) std::cerr << "georient apply: warning: " << w << '\n';
   std::cout << "georient apply: " << r.points << " points -> " << a.output << " ("
-            << to_string(out_frame) << ")\n";
+            << frame_label(out_frame) << ")\n";
+  print_operations(tf, out_frame, r.points);
   return kExitOk;
 }
 

@@ -21,6 +21,7 @@ struct BatchArgs {
   std::string manifest, shard, summary;
   int jobs = 0;
   bool resume = false, quiet = false;
+  std::vector<std::string> grid_dirs;
 };
 
 // Every report and summary of the run against every input of it (check_outputs).
@@ -58,6 +59,7 @@ void add_options(CLI::App& app, BatchArgs& a) {
                 "Summary path without extension; writes .csv and .json (default: next to the "
                 "manifest, MANIFEST-summary[-shard-K-of-N])");
   s->add_flag("--quiet", a.quiet, "No progress or per-job log lines");
+  add_grid_dir_option(*s, a.grid_dirs);
 }
 
 std::string default_summary_stem(const std::string& manifest, const Shard& shard) {
@@ -70,6 +72,7 @@ std::string default_summary_stem(const std::string& manifest, const Shard& shard
 }
 
 int run(const BatchArgs& a) {
+  use_grid_dirs(a.grid_dirs);
   Shard shard;
   if (!a.shard.empty()) {
     try {

@@ -29,6 +29,22 @@ Frame frame_option(const std::string& spec, const char* option) {
   }
 }
 
+void add_grid_dir_option(CLI::App& app, std::vector<std::string>& dirs) {
+  app.add_option("--grid-dir", dirs,
+                 "Directory of PROJ grid files (geoid models, datum shift grids), searched before "
+                 "PROJ_DATA and /usr/share/proj; repeatable. Nothing is ever downloaded");
+}
+
+void use_grid_dirs(const std::vector<std::string>& dirs) {
+  for (const std::string& d : dirs) {
+    struct stat st {};
+    if (stat(d.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+      throw UsageError("--grid-dir " + d + ": not a directory");
+    }
+  }
+  set_grid_directories(dirs);
+}
+
 std::vector<std::string> split_ids(const std::vector<std::string>& args) {
   std::vector<std::string> ids;
   for (const std::string& a : args) {

@@ -37,6 +37,10 @@ Runner add_icp_command(CLI::App& app);
 std::string method_list();
 /// parse_frame, with its error turned into a UsageError naming the option.
 Frame frame_option(const std::string& spec, const char* option);
+/// `--grid-dir DIR` (repeatable): directories searched for PROJ grids before PROJ_DATA.
+void add_grid_dir_option(CLI::App& app, std::vector<std::string>& dirs);
+/// Checks that each is a directory (else UsageError) and hands them to set_grid_directories.
+void use_grid_dirs(const std::vector<std::string>& dirs);
 /// The program's arguments, kept by main() for the reports; quoted_command_line() joins them
 /// with POSIX shell quoting (an argument with anything but [A-Za-z0-9_./,:=+@%-] goes in '...').
 void remember_command_line(int argc, const char* const* argv);

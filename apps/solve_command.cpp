@@ -26,6 +26,7 @@ struct SolveArgs {
   std::string units;
   ReadArgs read;  // cli.hpp
   std::string model_columns, control_columns;
+  std::vector<std::string> grid_dirs;
   CLI::Option* robust_option = nullptr;
 };
 
@@ -38,10 +39,12 @@ void add_options(CLI::App& app, SolveArgs& a) {
   s->add_option("--model-frame", a.model_frame, "Frame of the model file (default local)");
   s->add_option("--control-frame", a.control_frame,
                 "Frame of the control file: local, ecef, geodetic, utm:32N, ups:N, "
-                "enu:LAT,LON,H (optionally :grs80)");
+                "enu:LAT,LON,H (optionally :grs80), or a CRS: EPSG:2056, EPSG:32632+5773 "
+                "(compound: heights above the geoid), a PROJ string, WKT, PROJJSON or @FILE");
   s->add_option("--fit-frame", a.fit_frame,
-                "auto (ENU at the control centroid for geodetic/UTM/ECEF control), enu, ecef, "
-                "or control (the control frame itself, e.g. the UTM grid)");
+                "auto (ENU at the control centroid for geodetic/UTM/ECEF/CRS control), enu, ecef, "
+                "or control (the control frame itself, e.g. the UTM grid; not for a CRS)");
+  add_grid_dir_option(*s, a.grid_dirs);
   s->add_option("--kind", a.kind, "rigid, similarity (7-parameter Helmert) or affine");
   s->add_option("--method", a.method,
                 "Closed form: " + method_list() + " (default arun_svd; affine for --kind affine)");
@@ -140,6 +143,7 @@ int run(const SolveArgs& a) {
                  {"--geojson", a.geojson_out},
                  {"--json", a.json_out},
                  {"--transform-out", a.transform_out}});
+  use_grid_dirs(a.grid_dirs);
   SolveRequest q;
   q.model_path = a.model;
   q.control_path = a.control;

@@ -29,6 +29,7 @@ georient_add_test(moments_test moments_test.cpp)
 georient_add_test(closed_form_test closed_form_test.cpp)
 georient_add_test(icp_test icp_test.cpp)
 georient_add_test(geodesy_test geodesy_test.cpp)
+georient_add_test(crs_test crs_test.cpp)  # needs proj-bin (cs2cs, projinfo)
 georient_add_test(atomic_file_test atomic_file_test.cpp)
 georient_add_test(point_cloud_test point_cloud_test.cpp)
 # The reference clouds beside the checkout (../shared/data; never copied into the repository).

@@ -204,6 +204,10 @@ struct CoordinateOperation {
 /// grid it needs is missing (the message names the grid and where to put it).
 CoordinateOperation crs_operation(const Frame& crs_frame);
 
+/// The PROJ steps ("+step ... +step ...") from the ECEF of a CRS frame's datum to the CRS: the
+/// inverse of crs_operation, to append to a pipeline (`cct`) after a Helmert step into that ECEF.
+std::string crs_from_ecef_steps(const Frame& crs_frame);
+
 /// The ECEF, geodetic and tangent frames on the datum of an Earth-tied `frame` (for a CRS:
 /// "ecef@DEF", ...; for the built-in kinds: the same ellipsoid). Throw for a local frame.
 Frame ecef_frame_of(const Frame& frame);

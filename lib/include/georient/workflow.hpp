@@ -178,6 +178,15 @@ struct SolveReport {
   /// Warnings about the result that the user must see (each also printed on stderr by the
   /// CLI), e.g. a sigma0 far from 1 that suggests sigmas in the wrong unit.
   std::vector<std::string> warnings;
+  /// The PROJ operations that took the CRS frames (model, then control) to ECEF, for the
+  /// report: name, pipeline, stated accuracy (empty when no frame is a CRS).
+  std::vector<CoordinateOperation> operations;
+  /// A complete PROJ pipeline from the model (as read) to the control CRS: the final similarity
+  /// as a Helmert step into the ECEF of the control's datum, then PROJ's steps to the CRS
+  /// (inverse cart, projection, geoid grid); `cct` reproduces `apply`. Empty unless the control
+  /// frame is a CRS, the model frame is Cartesian as read (not geodetic, not a CRS) and the
+  /// final transform is a proper similarity or rigid motion.
+  std::string proj_pipeline;
   /// The refinement that gives the final transform (of snooping or RANSAC when they ran).
   std::optional<RefineResult> refinement;
   std::optional<SnoopResult> snooping;

@@ -521,6 +521,18 @@ FrameDescription describe(const std::string& def) { return resolve(def).descript
 
 CoordinateOperation operation(const std::string& def) { return with_operation(def).op_info; }
 
+std::string inverse_steps(const std::string& def) {
+  Resolved& r = with_operation(def);
+  Context& c = context();
+  PjPtr inverse(proj_coordoperation_create_inverse(c.ctx, r.op.get()));
+  const char* options[] = {"MULTILINE=NO", nullptr};
+  const std::string p =
+      inverse ? str(proj_as_proj_string(c.ctx, inverse.get(), PJ_PROJ_5, options)) : "";
+  if (p.empty()) throw Error("PROJ cannot write the inverse of '" + r.op_info.name + "'");
+  const std::string head = "+proj=pipeline ";
+  return p.rfind(head, 0) == 0 ? p.substr(head.size()) : "+step " + p;
+}
+
 bool same_datum(const std::string& a, const std::string& b) {
   if (a == b) return true;
   Resolved& ra = resolve(a);

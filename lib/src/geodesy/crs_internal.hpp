@@ -40,6 +40,8 @@ Eigen::Matrix3d jacobian(const std::string& def, const Eigen::Vector3d& coords);
 
 FrameDescription describe(const std::string& def);
 CoordinateOperation operation(const std::string& def);
+/// The inverse operation's PROJ steps (see crs_from_ecef_steps).
+std::string inverse_steps(const std::string& def);
 
 /// Datums of two CRS definitions (kWgs84Geocentric for a built-in wgs84 frame).
 bool same_datum(const std::string& a, const std::string& b);

@@ -644,6 +644,13 @@ CoordinateOperation crs_operation(const Frame& crs_frame) {
   return crs_detail::operation(crs_frame.crs);
 }
 
+std::string crs_from_ecef_steps(const Frame& crs_frame) {
+  if (crs_frame.kind != FrameKind::kCrs) {
+    throw Error("crs_from_ecef_steps: frame '" + to_string(crs_frame) + "' is not a CRS frame");
+  }
+  return crs_detail::inverse_steps(crs_frame.crs);
+}
+
 Frame ecef_frame_of(const Frame& frame) {
   check_geographic(frame);
   Frame f = Frame::ecef(frame.crs.empty() ? frame.ellipsoid : Ellipsoid::kWgs84);

@@ -125,6 +125,9 @@ std::string base_name(const std::string& path) {
 /// A frame in words, for the HTML header: "WGS84 geodetic latitude, longitude, ellipsoidal
 /// height", "UTM zone 32N on WGS84", ...; a local frame with its unit (`unit`) when known.
 std::string frame_words(const Frame& f, LengthUnit unit) {
+  if (f.kind == FrameKind::kCrs || !f.crs.empty()) {  // a CRS, or a frame on a CRS's datum
+    return frame_label(f) + "; heights: " + describe_frame(f).height_system;
+  }
   std::string e(ellipsoid_name(f.ellipsoid));
   for (char& c : e) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   switch (f.kind) {
@@ -143,6 +146,7 @@ std::string frame_words(const Frame& f, LengthUnit unit) {
       return fmt::format("local east, north, up at {:.6f}\u00b0, {:.6f}\u00b0, {:.1f} m on {} (m)",
                          f.origin(0), f.origin(1), f.origin(2), e);
     case FrameKind::kLocal:
+    case FrameKind::kCrs:
       break;
   }
   switch (unit) {
@@ -218,8 +222,8 @@ std::vector<MapPoint> map_points(const SolveReport& r) {
     for (std::size_t i = 0; i < used.size(); ++i) {
       ecef.col(static_cast<Eigen::Index>(i)) = used[i]->control;
     }
-    const Eigen::Vector3d c = geodetic_centroid(ecef, r.fit_frame.ellipsoid);
-    enu.emplace(c(0), c(1), c(2), r.fit_frame.ellipsoid);
+    const Eigen::Vector3d c = geodetic_centroid(ecef, r.fit_frame);
+    enu.emplace(enu_frame_of(r.fit_frame, c(0), c(1), c(2)));
   }
   for (const PointResidual& p : r.points) {
     MapPoint m;
@@ -1225,10 +1229,12 @@ std::string geojson(const SolveReport& r) {
     const double p = std::pow(10.0, digits);
     return std::round(v * p) / p;
   };
-  const Frame wgs84 = Frame::geodetic(Ellipsoid::kWgs84);
+  // WGS 84 (RFC 7946): a fit on a CRS's datum gets there by a PROJ datum transformation.
+  const Frame wgs84 =
+      r.fit_frame.crs.empty() ? Frame::geodetic(Ellipsoid::kWgs84) : parse_frame("EPSG:4979");
   json features = json::array();
   for (const PointResidual& p : r.points) {
-    const Eigen::Vector3d llh = from_ecef(wgs84, to_ecef(r.fit_frame, p.control));
+    const Eigen::Vector3d llh = convert(r.fit_frame, wgs84, p.control);
     json props = {{"id", p.id},
                   {"use", p.check ? "check" : "control"},
                   {"dE", round_to(p.residual_enu(0), 5)},

@@ -343,12 +343,51 @@ std::string initial_point_set(const SolveReport& r) {
                          : fmt::format(", {} included (rejected later)", fmt::join(later, " ")));
 }
 
+std::string axes_words(const FrameDescription& d) {
+  std::string s;
+  for (const AxisDescription& a : d.axes) {
+    s += (s.empty() ? "" : ", ") + a.name + " (" + a.abbreviation + ", " + a.unit + ")";
+  }
+  return s;
+}
+
+std::string accuracy_text(const CoordinateOperation& op) {
+  if (op.accuracy_m) {
+    return *op.accuracy_m == 0.0 && !op.datum_change ? std::string("exact (conversions only)")
+                                                     : fmt::format("{:g} m", *op.accuracy_m);
+  }
+  return op.datum_change ? "unknown (PROJ states none)" : "exact (conversions only)";
+}
+
+// The frames' axes and height systems, the PROJ operations and the model -> CRS pipeline.
+std::string text_frames(const SolveReport& r) {
+  const SolveRequest& q = r.request;
+  std::string out;
+  const FrameDescription m = describe_frame(q.model_frame), c = describe_frame(q.control_frame);
+  if (q.model_frame.kind == FrameKind::kCrs) out += "  axes     model: " + axes_words(m) + "\n";
+  if (q.control_frame.kind == FrameKind::kCrs) {
+    out += "  axes     control: " + axes_words(c) + "\n";
+  }
+  out += "  heights  control: " + c.height_system + "\n";
+  if (q.model_frame.kind == FrameKind::kCrs) out += "  heights  model: " + m.height_system + "\n";
+  for (const CoordinateOperation& op : r.operations) {
+    out += fmt::format("  PROJ op  {} -> {}: {}; accuracy {}\n           {}\n", op.source,
+                       op.target, op.name, accuracy_text(op), op.pipeline);
+  }
+  if (!r.proj_pipeline.empty()) {
+    out += "  pipeline model -> " + frame_label(q.control_frame) + " (cct):\n           " +
+           r.proj_pipeline + "\n";
+  }
+  return out;
+}
+
 std::string text_head(const SolveReport& r) {
   const SolveRequest& q = r.request;
   std::string out;
   out += fmt::format("georient solve\n  model    {} ({})\n  control  {} ({})\n", q.model_path,
-                     to_string(q.model_frame), q.control_path, to_string(q.control_frame));
-  out += fmt::format("  fit in   {}\n", to_string(r.fit_frame));
+                     frame_label(q.model_frame), q.control_path, frame_label(q.control_frame));
+  out += fmt::format("  fit in   {}\n", frame_label(r.fit_frame));
+  out += text_frames(r);
   out += r.unit == LengthUnit::kUnknown
              ? std::string(
                    "  units    unknown (a local control frame: say --units m, ft or "
@@ -554,6 +593,31 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   j["model"] = {{"path", q.model_path}, {"frame", to_string(q.model_frame)}};
   j["control"] = {{"path", q.control_path}, {"frame", to_string(q.control_frame)}};
   j["fit_frame"] = to_string(r.fit_frame);
+  for (const auto& [key, frame] : {std::pair<const char*, const Frame*>{"model", &q.model_frame},
+                                   {"control", &q.control_frame}}) {
+    const FrameDescription d = describe_frame(*frame);
+    json axes = json::array();
+    for (const AxisDescription& a : d.axes) {
+      axes.push_back({{"name", a.name}, {"abbreviation", a.abbreviation}, {"unit", a.unit}});
+    }
+    j[key]["label"] = d.name;
+    j[key]["axes"] = axes;
+    j[key]["height_system"] = d.height_system;
+    j[key]["ellipsoidal_height_assumed"] = d.ellipsoidal_height_assumed;
+    if (!d.datum.empty()) j[key]["datum"] = d.datum;
+  }
+  j["operations"] = json::array();
+  for (const CoordinateOperation& op : r.operations) {
+    j["operations"].push_back({{"source", op.source},
+                               {"target", op.target},
+                               {"name", op.name},
+                               {"pipeline", op.pipeline},
+                               {"accuracy_m", op.accuracy_m ? json(*op.accuracy_m) : json()},
+                               {"datum_change", op.datum_change},
+                               {"area", op.area},
+                               {"notes", op.notes}});
+  }
+  if (!r.proj_pipeline.empty()) j["proj_pipeline"] = r.proj_pipeline;
   j["unit"] = unit_name(r);
   j["kind"] = transform_kind_name(q.kind);
   j["method"] = method_name(r.method);

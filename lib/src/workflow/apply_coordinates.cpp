@@ -2,6 +2,7 @@
 #include "georient/apply_coordinates.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,16 @@ std::string column_names(const Frame& f) {
       return "id,e,n,h";
     case FrameKind::kEnu:
       return "id,e,n,u";
+    case FrameKind::kCrs: {  // the CRS's axis abbreviations, in its order: the file reads back
+      std::string names = "id";
+      for (const AxisDescription& a : describe_frame(f).axes) {
+        names += ',';
+        for (char c : a.abbreviation) {
+          names += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        }
+      }
+      return names;
+    }
     default:
       return "id,x,y,z";
   }
@@ -138,7 +149,10 @@ CoordinateApplyResult apply_to_coordinate_file(const TransformFile& transform,
   const std::size_t n = std::max<std::size_t>(1, options.chunk_points);
   std::vector<CoordinateRecord> chunk(n);
   Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(n));
-  const bool angular = output_frame.kind == FrameKind::kGeodetic;
+  bool angular = output_frame.kind == FrameKind::kGeodetic;
+  if (output_frame.kind == FrameKind::kCrs) {  // degrees on the CRS's first two axes
+    angular = describe_frame(output_frame).axes[0].unit.find("degree") != std::string::npos;
+  }
   const int length_decimals = options.decimals ? *options.decimals : -1;
   const int angle_decimals = options.decimals ? *options.decimals + 5 : -1;
   const bool utm = output_frame.kind == FrameKind::kUtmUps && output_frame.zone > 0;

@@ -40,13 +40,21 @@ CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
 void CloudMap::operator()(PointCloudChunk& c) const {
   const Eigen::Index n = c.xyz.cols();
   const bool normals = c.normals.cols() > 0;
+  if (normals && (source_.kind == FrameKind::kCrs || output_.kind == FrameKind::kCrs)) {
+    throw Error(
+        "the cloud has normals, which georient does not map into or out of a CRS frame "
+        "(its axes may be angles, feet or a projection's grid): use a Cartesian frame "
+        "(ecef, enu:...)");
+  }
   if (normals && (source_.kind == FrameKind::kGeodetic || output_.kind == FrameKind::kGeodetic)) {
     throw Error(std::string("the cloud has normals, which cannot be expressed in geodetic "
                             "coordinates (degrees): use a Cartesian ") +
                 (source_.kind == FrameKind::kGeodetic ? "source" : "output") +
                 " frame (ecef, enu:..., utm:...)");
   }
-  if (same_frame_ && source_.kind != FrameKind::kGeodetic) {  // one affine map for all points
+  const bool angular_source =
+      source_.kind == FrameKind::kGeodetic || source_.kind == FrameKind::kCrs;
+  if (same_frame_ && !angular_source) {  // one affine map for all points
     c.xyz = (fit_from_source_.linear * c.xyz).colwise() + fit_from_source_.translation;
     if (!normals) return;
     if (rotation_) {  // A = s R: A^-T n rescaled to |n| is R n
@@ -61,7 +69,7 @@ void CloudMap::operator()(PointCloudChunk& c) const {
   for (Eigen::Index j = 0; j < n; ++j) {
     try {
       Eigen::Vector3d x = c.xyz.col(j);
-      if (source_.kind == FrameKind::kGeodetic) x = to_ecef(source_, x);
+      if (angular_source) x = to_ecef(source_, x);  // as the solve's model_cartesian
       const Eigen::Vector3d y = fit_from_source_ * x;
       if (!y.allFinite()) {  // reported by the streamer, with the record
         c.xyz.col(j) = y;
@@ -70,7 +78,7 @@ void CloudMap::operator()(PointCloudChunk& c) const {
       Eigen::Vector3d z = y;
       Eigen::Matrix3d normal_map = normal_map_;
       if (!same_frame_) {
-        z = from_ecef(output_, to_ecef(fit_, y));
+        z = convert(fit_, output_, y);  // with a CRS datum change through PROJ, if any
         if (normals) {
           // J^-T = J_out^T * J_fit^-T * A^-T (see the file comment of cloud_map.hpp).
           const Eigen::Matrix3d j_out = ecef_jacobian(output_, z);

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "georient/error.hpp"
+#include "georient/helmert.hpp"
 #include "georient/version.hpp"
 
 namespace georient {
@@ -26,6 +27,13 @@ Frame choose_fit_frame(const SolveRequest& req, const Eigen::Matrix3Xd& control_
   }
   switch (choice) {
     case FitFrameChoice::kControl:
+      if (c.kind == FrameKind::kCrs) {
+        // A grid fit would need the CRS's point scale factor and geoid explicitly: not done.
+        throw Error(req.control_path + ": --fit-frame control is not available for the CRS '" +
+                    frame_label(c) +
+                    "': its grid is not a Cartesian frame (point scale factor, geoid); fit in "
+                    "--fit-frame enu (the default) or ecef, whose residuals are in metres");
+      }
       return c;
     case FitFrameChoice::kEcef:
     case FitFrameChoice::kEnu: {
@@ -33,9 +41,9 @@ Frame choose_fit_frame(const SolveRequest& req, const Eigen::Matrix3Xd& control_
         throw Error(req.control_path + ": --fit-frame " + fit_frame_choice_name(choice) +
                     " needs Earth-tied control, but the control frame is 'local'");
       }
-      if (choice == FitFrameChoice::kEcef) return Frame::ecef(c.ellipsoid);
-      const Eigen::Vector3d origin = geodetic_centroid(control_ecef, c.ellipsoid);
-      return Frame::enu(origin(0), origin(1), origin(2), c.ellipsoid);
+      if (choice == FitFrameChoice::kEcef) return ecef_frame_of(c);
+      const Eigen::Vector3d origin = geodetic_centroid(control_ecef, c);
+      return enu_frame_of(c, origin(0), origin(1), origin(2));
     }
     case FitFrameChoice::kAuto:
       break;
@@ -43,9 +51,44 @@ Frame choose_fit_frame(const SolveRequest& req, const Eigen::Matrix3Xd& control_
   return c;
 }
 
-// Model coordinates as the solver sees them: as read, except geodetic ones, which are angles.
+// Model coordinates as the solver sees them: as read, except geodetic ones, which are angles,
+// and CRS ones (their axes may be angles, northing first or feet): ECEF of their datum.
 Eigen::Vector3d model_cartesian(const Frame& frame, const Eigen::Vector3d& x) {
-  return frame.kind == FrameKind::kGeodetic ? to_ecef(frame, x) : x;
+  return frame.kind == FrameKind::kGeodetic || frame.kind == FrameKind::kCrs ? to_ecef(frame, x)
+                                                                             : x;
+}
+
+// The smallest a-priori sigma of the control (metres), if it has any.
+std::optional<double> smallest_sigma(const SolveRequest& req,
+                                     const std::vector<std::optional<Eigen::Matrix3d>>& covs) {
+  std::optional<double> s = req.adjustment.apriori_sigma_m;
+  for (const auto& c : covs) {
+    if (c) s = std::min(s.value_or(HUGE_VAL), std::sqrt(c->trace() / 3.0));
+  }
+  return s;
+}
+
+// The PROJ operations of the CRS frames of a job, and the warnings they call for.
+void record_operations(const SolveRequest& req,
+                       const std::vector<std::optional<Eigen::Matrix3d>>& control_covs,
+                       SolveReport& report) {
+  const std::optional<double> sigma = smallest_sigma(req, control_covs);
+  for (const Frame* f : {&req.model_frame, &req.control_frame}) {
+    if (f->kind != FrameKind::kCrs) continue;
+    CoordinateOperation op = crs_operation(*f);
+    for (const std::string& note : op.notes) {
+      if (note.rfind("grids:", 0) != 0) report.warnings.push_back(op.name + ": " + note);
+    }
+    if (f == &req.control_frame && op.accuracy_m && *op.accuracy_m > 0.0 && sigma &&
+        *op.accuracy_m > *sigma) {
+      report.warnings.push_back(fmt::format(
+          "the operation '{}' has a stated accuracy of {:g} m, worse than the control's sigmas "
+          "(smallest {:g} m): the control's absolute position (or height) is no better than "
+          "that; over a small block it is mostly a common offset",
+          op.name, *op.accuracy_m, *sigma));
+    }
+    report.operations.push_back(std::move(op));
+  }
 }
 
 // Now, UTC, ISO 8601 to the second.
@@ -206,7 +249,7 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   if (report.model_sigmas) {  // errors in both sets: model sigmas, model units
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Matrix3d c = *matched.source_covariance[static_cast<std::size_t>(i)];
-      if (req.model_frame.kind == FrameKind::kGeodetic) {
+      if (req.model_frame.kind == FrameKind::kGeodetic || req.model_frame.kind == FrameKind::kCrs) {
         const Eigen::Matrix3d j = ecef_jacobian(req.model_frame, matched.source.col(i));
         c = j * c * j.transpose();
       }
@@ -274,6 +317,28 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   if (a.leave_one_out) report.leave_one_out = leave_one_out(obs, report.method, options);
 }
 
+// The PROJ pipeline model -> control CRS (SolveReport::proj_pipeline), or "".
+std::string model_to_crs_pipeline(const SolveReport& r) {
+  const SolveRequest& q = r.request;
+  if (q.control_frame.kind != FrameKind::kCrs || !r.ok() || q.kind == TransformKind::kAffine ||
+      q.model_frame.kind == FrameKind::kGeodetic || q.model_frame.kind == FrameKind::kCrs) {
+    return "";
+  }
+  SimilarityTransform t = r.final_similarity();
+  if (t.rotation.determinant() < 0.0) return "";  // PROJ's helmert has no reflection
+  if (r.fit_frame.kind == FrameKind::kEnu) {
+    // ecef = o + E^T (s R x + t): the similarity into ECEF, E the ECEF -> ENU rotation.
+    const LocalTangentFrame enu(r.fit_frame);
+    t.rotation = enu.rotation().transpose() * t.rotation;
+    t.translation = enu.origin_ecef() + enu.rotation().transpose() * t.translation;
+  } else if (r.fit_frame.kind != FrameKind::kEcef) {
+    return "";
+  }
+  return "+proj=pipeline +step " +
+         proj_helmert_string(helmert_from_transform(t, HelmertConvention::kPositionVector)) + " " +
+         crs_from_ecef_steps(q.control_frame);
+}
+
 }  // namespace
 
 SolveReport run_solve(const SolveRequest& req) {
@@ -322,6 +387,7 @@ SolveReport run_solve(const SolveRequest& req) {
   report.only_in_model = matched.only_in_source;
   report.only_in_control = matched.only_in_target;
 
+  record_operations(req, matched.target_covariance, report);
   // Control in ECEF where the frame is Earth-tied (for the ENU origin and per-point horizons).
   const bool tied = is_geographic(req.control_frame);
   Eigen::Matrix3Xd control_ecef(3, n);
@@ -446,8 +512,8 @@ SolveReport run_solve(const SolveRequest& req) {
     if (!fit_enu && fit.kind != FrameKind::kEcef) return v;
     const Eigen::Vector3d v_ecef =
         fit_enu ? Eigen::Vector3d(fit_enu->rotation().transpose() * v) : v;
-    const Eigen::Vector3d llh = from_ecef(Frame::geodetic(req.control_frame.ellipsoid),
-                                          Eigen::Vector3d(control_ecef.col(i)));
+    const Eigen::Vector3d llh =
+        from_ecef(geodetic_frame_of(req.control_frame), Eigen::Vector3d(control_ecef.col(i)));
     return enu_from_ecef_rotation(llh(0), llh(1)) * v_ecef;
   };
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -487,6 +553,7 @@ SolveReport run_solve(const SolveRequest& req) {
                         [](const PointResidual& r) { return !r.check; });
   report.control_summary = summarize(report.points, false);
   report.check_summary = summarize(report.points, true);
+  report.proj_pipeline = model_to_crs_pipeline(report);
   return report;
 }
 
@@ -500,9 +567,10 @@ TransformFile make_transform_file(const SolveReport& report) {
     t.similarity = report.final_similarity();
     t.reflection = t.similarity.rotation.determinant() < 0.0;
   }
-  t.source_frame = to_string(report.request.model_frame);
-  t.target_frame = to_string(report.request.control_frame);
-  t.fit_frame = to_string(report.fit_frame);
+  // CRSs as one-line PROJJSON: the file needs no database to be read (to_self_contained_string).
+  t.source_frame = to_self_contained_string(report.request.model_frame);
+  t.target_frame = to_self_contained_string(report.request.control_frame);
+  t.fit_frame = to_self_contained_string(report.fit_frame);
   t.method = std::string(method_name(report.method)) + (report.refinement ? "+refined" : "");
   t.created_by = "georient " GEORIENT_VERSION;
   return t;
@@ -525,7 +593,7 @@ Eigen::Matrix3Xd apply_transform(const TransformFile& transform, const Frame& ou
     throw Error("cannot convert from the fit frame '" + to_string(fit) + "' to '" +
                 to_string(output_frame) + "': a local frame has no geodetic meaning");
   }
-  return from_ecef_columns(output_frame, to_ecef_columns(fit, x));
+  return convert_columns(fit, output_frame, x);  // a CRS datum change through PROJ, if any
 }
 
 }  // namespace georient
