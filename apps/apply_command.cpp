@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 #include "cli.hpp"
 #include "georient/apply_coordinates.hpp"
@@ -140,11 +141,14 @@ void print_operations(const TransformFile& tf, const Frame& out, std::int64_t po
   const Frame fit = parse_frame(tf.effective_fit_frame());
   if (points == 0 || fit.kind == FrameKind::kLocal) return;
   auto print = [](const CoordinateOperation& op) {
+    std::ostringstream accuracy;
+    if (op.accuracy_m) {
+      accuracy << *op.accuracy_m << " m";
+    } else {
+      accuracy << (op.datum_change ? "unknown" : "exact");
+    }
     std::cout << "georient apply: PROJ op " << op.source << " -> " << op.target << ": " << op.name
-              << "; accuracy "
-              << (op.accuracy_m ? std::to_string(*op.accuracy_m) + " m"
-                                : std::string(op.datum_change ? "unknown" : "exact"))
-              << "\n  " << op.pipeline << "\n";
+              << "; accuracy " << accuracy.str() << "\n  " << op.pipeline << "\n";
     for (const std::string& n : op.notes) std::cout << "georient apply: note: " << n << "\n";
   };
   // Cached by the run: the operation the points went through.
