@@ -16,6 +16,9 @@
 //     "source_frame": "local",                    required; frame of the points `apply` reads
 //     "target_frame": "utm:32N",                  required; frame of the points `apply` writes
 //     "fit_frame": "enu:47,8,400",                optional; default: target_frame
+//   Frames are parse_frame strings (geodesy.hpp); `solve` writes every CRS as one-line PROJJSON
+//   (to_self_contained_string: "{\"type\":\"ProjectedCRS\",...}", "enu:LAT,LON,H@{...}"), so
+//   the file needs no database to be read back.
 //     "fit_origin": [x0, y0, z0],                 optional; default: none (zero)
 //     "method": "horn_quaternion",                optional; the solver that produced it
 //     "created_by": "georient 0.1.0"              optional
