@@ -196,7 +196,8 @@ int run(const SolveArgs& a) {
     if (!unit) throw UsageError("--units: unknown unit '" + a.units + "' (m, ft, usft, mm, cm)");
     if (*unit != LengthUnit::kMetre && q.control_frame.kind != FrameKind::kLocal) {
       throw UsageError("--units " + a.units + ": the control frame '" + a.control_frame +
-                       "' is Earth-tied, in metres; --units is for a local control frame");
+                       "' is Earth-tied, in metres (a CRS: in its own units, e.g. US survey feet "
+                       "for EPSG:2263); --units is for a local control frame");
     }
     q.local_unit = *unit;
   }

@@ -3,6 +3,8 @@
 // operations whose grid is missing.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,7 +20,10 @@ namespace {
 
 // cs2cs ARGS on the points (one per column); its output as columns.
 Eigen::Matrix3Xd cs2cs(const std::string& args, const Eigen::Matrix3Xd& in) {
-  const std::string input = ::testing::TempDir() + "/crs_test_in.txt";
+  // One file per test and process: CTest runs the tests of this program in parallel.
+  const std::string input = ::testing::TempDir() + "/crs_test_in_" +
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+                            std::to_string(getpid()) + ".txt";
   {
     std::ofstream f(input);
     f.precision(17);
@@ -89,7 +94,8 @@ TEST(CrsFrame, RejectsWhatIsNotAGeodeticCrs) {
 }
 
 TEST(CrsFrame, WktFileAndProjjsonGiveTheSameConversion) {
-  const std::string path = ::testing::TempDir() + "/crs_test_2056.wkt";
+  const std::string path =
+      ::testing::TempDir() + "/crs_test_2056_" + std::to_string(getpid()) + ".wkt";
   {
     FILE* p = popen("projinfo -o WKT2:2019 -q EPSG:2056", "r");
     ASSERT_NE(p, nullptr);

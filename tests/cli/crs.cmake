@@ -69,3 +69,8 @@ cli_case(crs.wkt_file_apply REQUIRES cli_crs_wkt ARGS --exit 0
 # The batch manifest takes the same CRS strings.
 cli_case(crs.batch REQUIRES cli_crs ARGS --exit 0 --stdout "2 jobs: 2 solved, 0 undetermined, 0 error"
   -- ${_bin} batch ${_crs}/manifest.csv --quiet)
+# A stated accuracy (EGM96: 1 m) worse than the control's sigmas is a warning in the report.
+cli_case(crs.accuracy_warning REQUIRES cli_crs ARGS --exit 0
+  --stderr "stated accuracy of 1 m, worse than the control's sigmas \\(smallest 0\\.01 m\\)"
+  -- ${_bin} solve ${_crs}/utm_egm96.model.csv ${_crs}/utm_egm96.control.csv
+  --control-frame EPSG:32632+5773 --refine --sigma 0.01)

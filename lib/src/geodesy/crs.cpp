@@ -67,6 +67,7 @@ struct Context {
   unsigned generation = 0;
   std::map<std::string, std::unique_ptr<Resolved>> crs;
   std::map<std::pair<std::string, std::string>, std::unique_ptr<DatumChange>> datum_changes;
+  std::map<std::pair<std::string, std::string>, bool> same_datum;  // per-point calls: cached
 
   Context() { open(); }
   ~Context() { close(); }
@@ -100,6 +101,7 @@ struct Context {
   }
   void close() {
     datum_changes.clear();
+    same_datum.clear();
     crs.clear();  // objects before their context
     if (ctx) proj_context_destroy(ctx);
     ctx = nullptr;
@@ -535,9 +537,16 @@ std::string inverse_steps(const std::string& def) {
 
 bool same_datum(const std::string& a, const std::string& b) {
   if (a == b) return true;
+  Context& c = context();
+  const auto key = std::make_pair(a, b);
+  const auto it = c.same_datum.find(key);
+  if (it != c.same_datum.end()) return it->second;
   Resolved& ra = resolve(a);
   Resolved& rb = resolve(b);
-  return proj_is_equivalent_to(ra.geocentric.get(), rb.geocentric.get(), PJ_COMP_EQUIVALENT) != 0;
+  const bool same =
+      proj_is_equivalent_to(ra.geocentric.get(), rb.geocentric.get(), PJ_COMP_EQUIVALENT) != 0;
+  c.same_datum.emplace(key, same);
+  return same;
 }
 
 namespace {

@@ -75,7 +75,12 @@ void record_operations(const SolveRequest& req,
   const std::optional<double> sigma = smallest_sigma(req, control_covs);
   for (const Frame* f : {&req.model_frame, &req.control_frame}) {
     if (f->kind != FrameKind::kCrs) continue;
-    CoordinateOperation op = crs_operation(*f);
+    CoordinateOperation op;
+    try {
+      op = crs_operation(*f);
+    } catch (const Error& e) {  // say which file's frame
+      throw Error((f == &req.control_frame ? req.control_path : req.model_path) + ": " + e.what());
+    }
     for (const std::string& note : op.notes) {
       if (note.rfind("grids:", 0) != 0) report.warnings.push_back(op.name + ": " + note);
     }
