@@ -13,7 +13,7 @@ foreach(_case utm_egm96 stateplane northing bng)
 endforeach()
 
 # A missing geoid grid (PROJ_DATA holds proj.db only): exit 1 naming the grid and --grid-dir;
-# --grid-dir with the grids then solves.
+# --grid-dir with a directory holding just the grid then solves (proj.db still from PROJ_DATA).
 cli_case(crs.missing_grid REQUIRES cli_crs ARGS --exit 1
   --stderr "needs grid us_nga_egm96_15.tif" --stderr "--grid-dir" --stderr "PROJ_DATA"
   --no-file ${_crs}/missing_grid.json
@@ -22,7 +22,7 @@ cli_case(crs.missing_grid REQUIRES cli_crs ARGS --exit 1
 cli_case(crs.grid_dir REQUIRES cli_crs ARGS --exit 0 --stdout "EGM96 height"
   --stdout "vgridshift"
   -- env PROJ_DATA=${_crs}/nogrids ${_bin} solve ${_crs}/utm_egm96.model.csv
-  ${_crs}/utm_egm96.control.csv --control-frame EPSG:32632+5773 --grid-dir /usr/share/proj)
+  ${_crs}/utm_egm96.control.csv --control-frame EPSG:32632+5773 --grid-dir ${_crs}/onlygrid)
 cli_case(crs.grid_dir_not_a_directory REQUIRES cli_crs ARGS --exit 2
   --stderr "--grid-dir .*: not a directory"
   -- ${_bin} solve ${_crs}/utm_egm96.model.csv ${_crs}/utm_egm96.control.csv

@@ -124,8 +124,10 @@ if [ "$what" = gen ]; then
   rm -rf nogrids && mkdir nogrids
   cp "$(dirname "$(command -v cs2cs)")/../share/proj/proj.db" nogrids/ 2>/dev/null ||
     cp /usr/share/proj/proj.db nogrids/
+  # The EGM96 grid alone (for --grid-dir together with PROJ_DATA=nogrids).
+  rm -rf onlygrid && mkdir onlygrid
+  ln -s /usr/share/proj/egm96_15.gtx onlygrid/egm96_15.gtx
   # A batch manifest with the same CRS strings.
-  cp utm_egm96.model.csv utm_egm96.control.csv nogrids/.. 2>/dev/null || true
   printf 'id,model,control,control_frame\nutm,utm_egm96.model.csv,utm_egm96.control.csv,EPSG:32632+5773\nnz,northing.model.csv,northing.control.csv,EPSG:2193\n' \
     >manifest.csv
   projinfo -o WKT2:2019 -q EPSG:2193 >nztm.wkt

@@ -87,14 +87,20 @@ struct Context {
     if (!paths.empty()) {
       // The default search path (PROJ_DATA, else the installation's) after --grid-dir.
       const std::string def = str(proj_info().searchpath);
+#ifdef _WIN32
+      const char separator = ';';
+#else
+      const char separator = ':';  // proj_info() joins the search path like $PATH
+#endif
       std::size_t start = 0;
       while (start <= def.size()) {
-        std::size_t end = def.find_first_of(";", start);
+        std::size_t end = def.find(separator, start);
         if (end == std::string::npos) end = def.size();
         if (end > start) paths.push_back(def.substr(start, end - start));
         start = end + 1;
       }
       std::vector<const char*> c;
+      c.reserve(paths.size());
       for (const std::string& p : paths) c.push_back(p.c_str());
       proj_context_set_search_paths(ctx, static_cast<int>(c.size()), c.data());
     }
@@ -255,7 +261,7 @@ PjPtr make_operation(Context& c, const PJ* src, const PJ* dst, const double* are
     info.area = str(area_name);
   }
   if (info.datum_change && !info.accuracy_m) {
-    info.notes.push_back("the transformation's accuracy is unknown (PROJ states none)");
+    info.notes.emplace_back("the transformation's accuracy is unknown (PROJ states none)");
   }
   for (const std::string& sk : skipped) {
     info.notes.push_back("a more accurate operation " + sk + ": using '" + info.name +
@@ -498,11 +504,12 @@ Eigen::Matrix3Xd from_ecef(const std::string& def, const Eigen::Matrix3Xd& ecef)
   return run(r.op.get(), PJ_INV, ecef, "ECEF -> " + r.description.name);
 }
 
-Eigen::Matrix3d jacobian(const std::string& def, const Eigen::Vector3d& x) {
+Eigen::Matrix3d jacobian(const std::string& def, const Eigen::Vector3d& coords) {
+  const Eigen::Vector3d& x = coords;
   const FrameDescription& d = resolve(def).description;
   Eigen::Matrix3Xd probes(3, 6);
   Eigen::Vector3d step;
-  for (int k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     const bool angle = d.axes[static_cast<std::size_t>(k)].unit.find("degree") != std::string::npos;
     step(k) = angle ? 1e-7 : 1e-3;  // about a centimetre either way
     probes.col(2 * k) = x;
@@ -512,7 +519,7 @@ Eigen::Matrix3d jacobian(const std::string& def, const Eigen::Vector3d& x) {
   }
   const Eigen::Matrix3Xd e = to_ecef(def, probes);
   Eigen::Matrix3d j;
-  for (int k = 0; k < 3; ++k) {
+  for (Eigen::Index k = 0; k < 3; ++k) {
     const Eigen::Vector3d col = (e.col(2 * k) - e.col(2 * k + 1)) / (2.0 * step(k));
     j.col(k) = col.normalized();  // per metre along the axis
   }
