@@ -13,7 +13,7 @@ packages=(
   libeigen3-dev libceres-dev libgeographiclib-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  proj-bin
+  libproj-dev proj-data proj-bin
   colmap
 )
 case "${1:-}" in

@@ -518,10 +518,12 @@ std::string geojson(const SolveReport& r) {
     const double p = std::pow(10.0, digits);
     return std::round(v * p) / p;
   };
-  const Frame wgs84 = Frame::geodetic(Ellipsoid::kWgs84);
+  // WGS 84 (RFC 7946): a fit on a CRS's datum gets there by a PROJ datum transformation.
+  const Frame wgs84 =
+      r.fit_frame.crs.empty() ? Frame::geodetic(Ellipsoid::kWgs84) : parse_frame("EPSG:4979");
   json features = json::array();
   for (const PointResidual& p : r.points) {
-    const Eigen::Vector3d llh = from_ecef(wgs84, to_ecef(r.fit_frame, p.control));
+    const Eigen::Vector3d llh = convert(r.fit_frame, wgs84, p.control);
     json props = {{"id", p.id},
                   {"use", p.check ? "check" : "control"},
                   {"dE", round_to(p.residual_enu(0), 5)},

@@ -41,8 +41,8 @@ std::vector<MapPoint> map_points(const SolveReport& r) {
     for (std::size_t i = 0; i < used.size(); ++i) {
       ecef.col(static_cast<Eigen::Index>(i)) = used[i]->control;
     }
-    const Eigen::Vector3d c = geodetic_centroid(ecef, r.fit_frame.ellipsoid);
-    enu.emplace(c(0), c(1), c(2), r.fit_frame.ellipsoid);
+    const Eigen::Vector3d c = geodetic_centroid(ecef, r.fit_frame);
+    enu.emplace(enu_frame_of(r.fit_frame, c(0), c(1), c(2)));
   }
   for (const PointResidual& p : r.points) {
     MapPoint m;

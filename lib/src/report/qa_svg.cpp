@@ -109,6 +109,9 @@ std::string base_name(const std::string& path) {
 /// A frame in words, for the HTML header: "WGS84 geodetic latitude, longitude, ellipsoidal
 /// height", "UTM zone 32N on WGS84", ...; a local frame with its unit (`unit`) when known.
 std::string frame_words(const Frame& f, LengthUnit unit) {
+  if (f.kind == FrameKind::kCrs || !f.crs.empty()) {  // a CRS, or a frame on a CRS's datum
+    return frame_label(f) + "; heights: " + describe_frame(f).height_system;
+  }
   std::string e(ellipsoid_name(f.ellipsoid));
   for (char& c : e) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   switch (f.kind) {
@@ -127,6 +130,7 @@ std::string frame_words(const Frame& f, LengthUnit unit) {
       return fmt::format("local east, north, up at {:.6f}\u00b0, {:.6f}\u00b0, {:.1f} m on {} (m)",
                          f.origin(0), f.origin(1), f.origin(2), e);
     case FrameKind::kLocal:
+    case FrameKind::kCrs:
       break;
   }
   switch (unit) {

@@ -197,6 +197,31 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   j["model"] = {{"path", q.model_path}, {"frame", to_string(q.model_frame)}};
   j["control"] = {{"path", q.control_path}, {"frame", to_string(q.control_frame)}};
   j["fit_frame"] = to_string(r.fit_frame);
+  for (const auto& [key, frame] : {std::pair<const char*, const Frame*>{"model", &q.model_frame},
+                                   {"control", &q.control_frame}}) {
+    const FrameDescription d = describe_frame(*frame);
+    json axes = json::array();
+    for (const AxisDescription& a : d.axes) {
+      axes.push_back({{"name", a.name}, {"abbreviation", a.abbreviation}, {"unit", a.unit}});
+    }
+    j[key]["label"] = d.name;
+    j[key]["axes"] = axes;
+    j[key]["height_system"] = d.height_system;
+    j[key]["ellipsoidal_height_assumed"] = d.ellipsoidal_height_assumed;
+    if (!d.datum.empty()) j[key]["datum"] = d.datum;
+  }
+  j["operations"] = json::array();
+  for (const CoordinateOperation& op : r.operations) {
+    j["operations"].push_back({{"source", op.source},
+                               {"target", op.target},
+                               {"name", op.name},
+                               {"pipeline", op.pipeline},
+                               {"accuracy_m", op.accuracy_m ? json(*op.accuracy_m) : json()},
+                               {"datum_change", op.datum_change},
+                               {"area", op.area},
+                               {"notes", op.notes}});
+  }
+  if (!r.proj_pipeline.empty()) j["proj_pipeline"] = r.proj_pipeline;
   j["unit"] = unit_name(r);
   j["kind"] = transform_kind_name(q.kind);
   j["method"] = method_name(r.method);

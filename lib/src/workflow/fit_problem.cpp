@@ -8,6 +8,12 @@
 namespace georient::solve_stages {
 namespace {
 
+// Model coordinates the solver cannot take as read: geodetic ones (angles) and CRS ones (their
+// axes may be angles, northing first or feet); they go to the ECEF of their datum.
+bool model_goes_to_ecef(const Frame& f) {
+  return f.kind == FrameKind::kGeodetic || f.kind == FrameKind::kCrs;
+}
+
 // Control on the Earth but not already in a tangent frame: geodetic, UTM/UPS or ECEF.
 bool needs_tangent_frame(const Frame& f) {
   return f.kind != FrameKind::kLocal && f.kind != FrameKind::kEnu;
@@ -22,13 +28,21 @@ Frame choose_fit_frame(const SolveRequest& req, const Eigen::Matrix3Xd& fit_ecef
     choice = needs_tangent_frame(c) ? FitFrameChoice::kEnu : FitFrameChoice::kControl;
   }
   switch (choice) {
-    case FitFrameChoice::kEcef:
-      return Frame::ecef(c.ellipsoid);
+    case FitFrameChoice::kEcef:  // the ECEF (and ENU) of the control's own datum
+      return ecef_frame_of(c);
     case FitFrameChoice::kEnu: {
-      const Eigen::Vector3d origin = geodetic_centroid(fit_ecef, c.ellipsoid);
-      return Frame::enu(origin(0), origin(1), origin(2), c.ellipsoid);
+      const Eigen::Vector3d origin = geodetic_centroid(fit_ecef, c);
+      return enu_frame_of(c, origin(0), origin(1), origin(2));
     }
     case FitFrameChoice::kControl:
+      if (c.kind == FrameKind::kCrs) {
+        // A grid fit would need the CRS's point scale factor and geoid explicitly: not done.
+        throw Error(req.control_path + ": --fit-frame control is not available for the CRS '" +
+                    frame_label(c) +
+                    "': its grid is not a Cartesian frame (point scale factor, geoid); fit in "
+                    "--fit-frame enu (the default) or ecef, whose residuals are in metres");
+      }
+      break;
     case FitFrameChoice::kAuto:
       break;
   }
@@ -110,10 +124,10 @@ std::vector<Eigen::Matrix3d> control_covariances_in_fit(const SolveRequest& req,
   return out;
 }
 
-// Model covariances, Cartesian: geodetic ones through their Jacobian to ECEF.
+// Model covariances, Cartesian: geodetic and CRS ones through their Jacobian to ECEF.
 std::vector<Eigen::Matrix3d> model_covariances(const SolveRequest& req, PairedPoints& paired) {
   std::vector<Eigen::Matrix3d> out = std::move(paired.model_covariance);
-  if (req.model_frame.kind != FrameKind::kGeodetic) return out;
+  if (!model_goes_to_ecef(req.model_frame)) return out;
   for (Eigen::Index i = 0; i < paired.size(); ++i) {
     const Eigen::Matrix3d j = ecef_jacobian(req.model_frame, paired.model.col(i));
     Eigen::Matrix3d& c = out[static_cast<std::size_t>(i)];
@@ -148,7 +162,7 @@ FitProblem make_fit_problem(const SolveRequest& req, PairedPoints&& paired) {
   if (fit_enu || f.fit.kind == FrameKind::kEcef) {
     if (fit_enu) f.ecef_from_fit = fit_enu->rotation().transpose();
     f.horizon.resize(2, n);
-    const Frame geodetic = Frame::geodetic(req.control_frame.ellipsoid);
+    const Frame geodetic = geodetic_frame_of(req.control_frame);
     for (Eigen::Index i = 0; i < n; ++i) {
       f.horizon.col(i) = from_ecef(geodetic, Eigen::Vector3d(ecef.col(i))).head<2>();
     }
@@ -166,7 +180,8 @@ FitProblem make_fit_problem(const SolveRequest& req, PairedPoints&& paired) {
   paired.control = Eigen::Matrix3Xd();
 
   // The model points, Cartesian, and the closed-form weights.
-  const bool geodetic_model = req.model_frame.kind == FrameKind::kGeodetic;
+  // Geodetic and CRS models (angles, northing first, feet) go to the ECEF of their datum.
+  const bool geodetic_model = model_goes_to_ecef(req.model_frame);
   if (geodetic_model) f.source.resize(3, n);
   f.weights.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {

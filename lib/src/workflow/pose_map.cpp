@@ -95,6 +95,23 @@ CameraModelMapSummary transform_camera_model(CameraModel& model, const Transform
                          "orientation): use ecef, enu:..., utm:... or local");
     }
   }
+  // Not yet for PROJ frames: the camera centres and frame rotations below go through ECEF
+  // without a datum transformation, which a CRS or a change of datum would need.
+  for (const auto& [frame, what] :
+       {std::pair{source, "source"}, std::pair{fit, "fit"}, std::pair{output_frame, "output"}}) {
+    if (frame.kind == FrameKind::kCrs) {
+      throw RequestError(std::string("a camera model in a CRS ") + what + " frame ('" +
+                         frame_label(frame) +
+                         "') is not supported yet: use the fit frame, ecef, enu:... or utm:... "
+                         "on the same datum");
+    }
+  }
+  if (fit != output_frame && needs_datum_change(fit, output_frame)) {
+    throw RequestError("cannot map a camera model from '" + frame_label(fit) + "' to '" +
+                       frame_label(output_frame) +
+                       "': they are on different datums, and camera models do not take a datum "
+                       "transformation yet");
+  }
   const bool same = fit == output_frame;
   if (!same && (fit.kind == FrameKind::kLocal || output_frame.kind == FrameKind::kLocal)) {
     throw RequestError("cannot convert from the fit frame '" + to_string(fit) + "' to '" +

@@ -1,6 +1,7 @@
 // Stages 1 and 2 of run_solve (solve_pipeline.hpp): validate the request, then stream both files
 // into compact columns and pair them by id.
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 
@@ -165,6 +166,10 @@ PairedPoints read_and_match(const SolveRequest& req) {
     CoordinateRecord rec;
     while (reader.next(rec)) {
       control_sigmas = rec.covariance.has_value();
+      if (rec.covariance) {
+        const double s = std::sqrt(rec.covariance->trace() / 3.0);
+        p.control_smallest_sigma = std::min(p.control_smallest_sigma.value_or(s), s);
+      }
       const std::uint32_t k = index.find(rec.id);
       if (k == IdIndex::kEmpty) {
         p.only_in_control.push_back(std::move(rec.id));

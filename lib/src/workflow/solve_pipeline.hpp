@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -62,6 +63,9 @@ struct PairedPoints {
   std::vector<Eigen::Matrix3d> model_covariance, control_covariance;
   /// trace(control covariance), per point: kept for --weights sigma when the file has sigmas.
   std::vector<double> control_trace;
+  /// The smallest control sigma sqrt(trace / 3) of any record read (file units), when the
+  /// control file has sigmas: for the warning about a datum change coarser than the survey.
+  std::optional<double> control_smallest_sigma;
   std::vector<bool> check;    ///< a check point (SolveRequest::check_ids)
   bool model_sigmas = false;  ///< the file has sigma columns and a common point
   bool control_sigmas = false;

@@ -7,15 +7,69 @@
 #include <ctime>
 
 #include "georient/error.hpp"
+#include "georient/helmert.hpp"
 #include "georient/version.hpp"
 #include "solve_pipeline.hpp"
 
 namespace georient {
 namespace {
 
-// Model coordinates as the solver sees them: as read, except geodetic ones, which are angles.
+// Model coordinates as the solver sees them: as read, except geodetic ones, which are angles,
+// and CRS ones (their axes may be angles, northing first or feet): ECEF of their datum.
 Eigen::Vector3d model_cartesian(const Frame& frame, const Eigen::Vector3d& x) {
-  return frame.kind == FrameKind::kGeodetic ? to_ecef(frame, x) : x;
+  return frame.kind == FrameKind::kGeodetic || frame.kind == FrameKind::kCrs ? to_ecef(frame, x)
+                                                                             : x;
+}
+
+// The PROJ operations of the CRS frames of a job, and the warnings they call for; `sigma` is
+// the smallest a-priori sigma of the control (metres), if it has any.
+void record_operations(const SolveRequest& req, std::optional<double> sigma, SolveReport& report) {
+  if (req.adjustment.apriori_sigma_m) {
+    sigma = std::min(sigma.value_or(HUGE_VAL), *req.adjustment.apriori_sigma_m);
+  }
+  for (const Frame* f : {&req.model_frame, &req.control_frame}) {
+    if (f->kind != FrameKind::kCrs) continue;
+    CoordinateOperation op;
+    try {
+      op = crs_operation(*f);
+    } catch (const Error& e) {  // say which file's frame
+      throw Error((f == &req.control_frame ? req.control_path : req.model_path) + ": " + e.what());
+    }
+    for (const std::string& note : op.notes) {
+      if (note.rfind("grids:", 0) != 0) report.warnings.push_back(op.name + ": " + note);
+    }
+    if (f == &req.control_frame && op.accuracy_m && *op.accuracy_m > 0.0 && sigma &&
+        *op.accuracy_m > *sigma) {
+      report.warnings.push_back(fmt::format(
+          "the operation '{}' has a stated accuracy of {:g} m, worse than the control's sigmas "
+          "(smallest {:g} m): the control's absolute position (or height) is no better than "
+          "that; over a small block it is mostly a common offset",
+          op.name, *op.accuracy_m, *sigma));
+    }
+    report.operations.push_back(std::move(op));
+  }
+}
+
+// The PROJ pipeline model -> control CRS (SolveReport::proj_pipeline), or "".
+std::string model_to_crs_pipeline(const SolveReport& r) {
+  const SolveRequest& q = r.request;
+  if (q.control_frame.kind != FrameKind::kCrs || !r.ok() || q.kind == TransformKind::kAffine ||
+      q.model_frame.kind == FrameKind::kGeodetic || q.model_frame.kind == FrameKind::kCrs) {
+    return "";
+  }
+  SimilarityTransform t = r.final_similarity();
+  if (t.rotation.determinant() < 0.0) return "";  // PROJ's helmert has no reflection
+  if (r.fit_frame.kind == FrameKind::kEnu) {
+    // ecef = o + E^T (s R x + t): the similarity into ECEF, E the ECEF -> ENU rotation.
+    const LocalTangentFrame enu(r.fit_frame);
+    t.rotation = enu.rotation().transpose() * t.rotation;
+    t.translation = enu.origin_ecef() + enu.rotation().transpose() * t.translation;
+  } else if (r.fit_frame.kind != FrameKind::kEcef) {
+    return "";
+  }
+  return "+proj=pipeline +step " +
+         proj_helmert_string(helmert_from_transform(t, HelmertConvention::kPositionVector)) + " " +
+         crs_from_ecef_steps(q.control_frame);
 }
 
 // Now, UTC, ISO 8601 to the second.
@@ -125,6 +179,7 @@ SolveReport run_solve(const SolveRequest& req) {
     report.model_sigmas = paired.model_sigmas;
     report.only_in_model = std::move(paired.only_in_model);
     report.only_in_control = std::move(paired.only_in_control);
+    record_operations(req, paired.control_smallest_sigma, report);
     return make_fit_problem(req, std::move(paired));
   }();
   report.fit_frame = problem.fit;
@@ -134,6 +189,7 @@ SolveReport run_solve(const SolveRequest& req) {
   std::vector<bool> rejected(static_cast<std::size_t>(problem.size()), false);
   if (req.adjustment.any()) adjust(req, problem, report, rejected);
   residuals(req, problem, rejected, report);
+  report.proj_pipeline = model_to_crs_pipeline(report);
   return report;
 }
 
@@ -147,9 +203,10 @@ TransformFile make_transform_file(const SolveReport& report) {
     t.similarity = report.final_similarity();
     t.reflection = t.similarity.rotation.determinant() < 0.0;
   }
-  t.source_frame = to_string(report.request.model_frame);
-  t.target_frame = to_string(report.request.control_frame);
-  t.fit_frame = to_string(report.fit_frame);
+  // CRSs as one-line PROJJSON: the file needs no database to be read (to_self_contained_string).
+  t.source_frame = to_self_contained_string(report.request.model_frame);
+  t.target_frame = to_self_contained_string(report.request.control_frame);
+  t.fit_frame = to_self_contained_string(report.fit_frame);
   t.method = std::string(method_name(report.method)) + (report.refinement ? "+refined" : "");
   t.created_by = "georient " GEORIENT_VERSION;
   return t;
@@ -172,7 +229,7 @@ Eigen::Matrix3Xd apply_transform(const TransformFile& transform, const Frame& ou
     throw Error("cannot convert from the fit frame '" + to_string(fit) + "' to '" +
                 to_string(output_frame) + "': a local frame has no geodetic meaning");
   }
-  return from_ecef_columns(output_frame, to_ecef_columns(fit, x));
+  return convert_columns(fit, output_frame, x);  // a CRS datum change through PROJ, if any
 }
 
 }  // namespace georient
