@@ -15,11 +15,7 @@
 
 namespace georient::cli {
 
-std::string method_list() {
-  std::string s;
-  for (Method m : all_methods()) s += std::string(s.empty() ? "" : ", ") + method_name(m);
-  return s;
-}
+std::string method_list() { return method_names().list(); }
 
 Frame frame_option(const std::string& spec, const char* option) {
   try {

@@ -88,11 +88,11 @@ int run(const IcpArgs& a) {
   if (write) {
     TransformFile t;
     if (r.similarity && method_group(options.method) != Group::kGL3) {
-      t.kind = TransformKind::kRigid;
+      t.type = TransformType::kRigid;
       t.similarity = *r.similarity;
       t.reflection = t.similarity.rotation.determinant() < 0.0;
     } else {
-      t.kind = TransformKind::kAffine;
+      t.type = TransformType::kAffine;
       t.affine = r.transform;
     }
     t.method = std::string(converged ? "icp+" : "icp(unconverged)+") + method_name(options.method);

@@ -45,8 +45,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
   s->add_option("--kind", a.kind, "rigid, similarity (7-parameter Helmert) or affine");
   s->add_option("--method", a.method,
                 "Closed form: " + method_list() + " (default arun_svd; affine for --kind affine)");
-  s->add_option("--scale", a.scale,
-                "Similarity scale: umeyama (least squares) or horn (symmetric)");
+  s->add_option(
+      "--scale", a.scale,
+      "Similarity scale: umeyama (least squares) or horn_symmetric (symmetric; alias horn)");
   s->add_option("--weights", a.weights, "unit, or sigma (1/mean variance of the control sigmas)");
   s->add_option("--check", a.check,
                 "Check point ids (comma separated): left out of the fit, "
@@ -157,34 +158,29 @@ int run(const SolveArgs& a) {
   const auto fit = fit_frame_choice_from_name(a.fit_frame);
   if (!fit) throw UsageError("--fit-frame: unknown value '" + a.fit_frame + "'");
   q.fit_frame = *fit;
-  if (a.kind == "rigid") {
-    q.kind = TransformKind::kRigid;
-  } else if (a.kind == "similarity") {
-    q.kind = TransformKind::kSimilarity;
-  } else if (a.kind == "affine") {
-    q.kind = TransformKind::kAffine;
-  } else {
-    throw UsageError("--kind: unknown value '" + a.kind + "' (rigid, similarity, affine)");
+  const auto type = transform_type_from_name(a.kind);
+  if (!type) {
+    throw UsageError("--kind: unknown value '" + a.kind + "' (" + transform_type_names().list() +
+                     ")");
   }
+  q.transform_type = *type;
   if (!a.method.empty()) {
     q.method = method_from_name(a.method);
     if (!q.method)
       throw UsageError("--method: unknown method '" + a.method + "' (" + method_list() + ")");
   }
-  if (a.scale == "umeyama") {
-    q.scale_mode = ScaleMode::kUmeyama;
-  } else if (a.scale == "horn") {
-    q.scale_mode = ScaleMode::kHornSymmetric;
-  } else {
-    throw UsageError("--scale: unknown value '" + a.scale + "' (umeyama, horn)");
+  // A similarity's scale estimator: "fixed" is not one (a fixed scale is --kind rigid).
+  const auto scale = scale_mode_from_name(a.scale);
+  if (!scale || *scale == ScaleMode::kFixed) {
+    throw UsageError("--scale: unknown value '" + a.scale + "' (umeyama, horn_symmetric or horn)");
   }
-  if (a.weights == "unit") {
-    q.weighting = Weighting::kUnit;
-  } else if (a.weights == "sigma") {
-    q.weighting = Weighting::kSigma;
-  } else {
-    throw UsageError("--weights: unknown value '" + a.weights + "' (unit, sigma)");
+  q.scale_mode = *scale;
+  const auto weighting = weighting_from_name(a.weights);
+  if (!weighting) {
+    throw UsageError("--weights: unknown value '" + a.weights + "' (" + weighting_names().list() +
+                     ")");
   }
+  q.weighting = *weighting;
   q.check_ids = split_ids(a.check);
   q.command_line = quoted_command_line();
   if (!a.units.empty()) {
@@ -213,11 +209,11 @@ int run(const SolveArgs& a) {
   adj.blunder_alpha = a.alpha;
   if (a.loss != "squared") {
     const auto colon = a.loss.find(':');
-    const std::string type = a.loss.substr(0, colon);
-    if (type != "huber" && type != "cauchy") {
+    const auto loss = loss_type_from_name(a.loss.substr(0, colon));
+    if (!loss || *loss == LossType::kSquared) {  // "squared:M" has no scale to give
       throw UsageError("--loss: unknown loss '" + a.loss + "' (squared, huber:M, cauchy:M)");
     }
-    adj.loss.type = type == "huber" ? LossType::kHuber : LossType::kCauchy;
+    adj.loss.type = *loss;
     try {
       adj.loss.scale_m =
           std::stod(a.loss.substr(colon == std::string::npos ? a.loss.size() : colon + 1));
@@ -229,11 +225,11 @@ int run(const SolveArgs& a) {
     adj.refine = true;
   }
   // Option combinations that cannot work are usage errors (exit 2), found before any file is read.
-  if (q.kind == TransformKind::kAffine && q.method && *q.method != Method::kAffine) {
+  if (q.transform_type == TransformType::kAffine && q.method && *q.method != Method::kAffine) {
     throw UsageError(std::string("--kind affine needs --method affine, not ") +
                      method_name(*q.method));
   }
-  if (q.kind != TransformKind::kAffine && q.method && *q.method == Method::kAffine) {
+  if (q.transform_type != TransformType::kAffine && q.method && *q.method == Method::kAffine) {
     throw UsageError("--method affine gives an affine transform: use --kind affine");
   }
   if ((q.fit_frame == FitFrameChoice::kEnu || q.fit_frame == FitFrameChoice::kEcef) &&

@@ -57,12 +57,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     fuzz_invariant(ok, what);
   };
-  explain(again.kind == file.kind && again.reflection == file.reflection &&
+  explain(again.type == file.type && again.reflection == file.reflection &&
               again.source_frame == file.source_frame && again.target_frame == file.target_frame &&
               again.effective_fit_frame() == file.effective_fit_frame() &&
               again.fit_origin.has_value() == file.fit_origin.has_value(),
           "round trip changed a field");
-  if (file.kind == georient::TransformKind::kAffine) {
+  if (file.type == georient::TransformType::kAffine) {
     explain(same_values(again.affine.linear, file.affine.linear) &&
                 same_values(again.affine.translation, file.affine.translation),
             "round trip changed the affine map");

@@ -57,7 +57,8 @@ georient_module(georient_refine
 
 # The jobs behind the command line: solve, apply (clouds, coordinate files streamed).
 georient_module(georient_workflow
-  SOURCES src/workflow/workflow.cpp src/workflow/cloud_map.cpp src/workflow/apply_coordinates.cpp
+  SOURCES src/workflow/workflow.cpp src/workflow/workflow_names.cpp src/workflow/cloud_map.cpp
+    src/workflow/apply_coordinates.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 

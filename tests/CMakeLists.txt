@@ -25,6 +25,7 @@ function(georient_add_test name)
 endfunction()
 
 georient_add_test(transform_test transform_test.cpp)
+georient_add_test(names_test names_test.cpp)
 georient_add_test(moments_test moments_test.cpp)
 georient_add_test(closed_form_test closed_form_test.cpp)
 georient_add_test(icp_test icp_test.cpp)

@@ -105,9 +105,9 @@ Eigen::Matrix3d random_covariance(std::mt19937_64& rng, double lo, double hi) {
   return g * sd.cwiseAbs2().asDiagonal() * g.transpose();
 }
 
-AdjustedTransform adjusted(const SimilarityTransform& s, TransformModel model) {
+AdjustedTransform adjusted(const SimilarityTransform& s, TransformType model) {
   AdjustedTransform t;
-  t.model = model;
+  t.type = model;
   t.similarity = s;
   t.affine = AffineTransform(s);
   return t;
@@ -125,7 +125,7 @@ TEST(Precision, IsotropicKnownAnswers) {
   const double sigma = 0.02;
   sc.obs.weights = Eigen::VectorXd::Constant(16, 1.0 / (sigma * sigma));
   const AdjustmentStatistics st =
-      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformModel::kSimilarity));
+      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
   ASSERT_TRUE(st.usable) << st.reason;
   EXPECT_EQ(st.redundancy, 3 * 16 - 7);
   for (int k = 3; k < 6; ++k) EXPECT_NEAR(st.parameter_sd_a_priori[k], sigma / 4.0, 1e-15);
@@ -150,8 +150,8 @@ TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
   }
   sc.obs.source_covariances.assign(9, Eigen::Matrix3d::Zero());
   sc.obs.source_covariances[2] = random_covariance(rng, 0.01, 0.02);  // one EIV point
-  for (TransformModel model : {TransformModel::kRigid, TransformModel::kSimilarity}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model : {TransformType::kRigid, TransformType::kSimilarity}) {
+    SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
     ASSERT_TRUE(st.usable);
@@ -197,9 +197,9 @@ TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
     sc.obs.target_covariances.push_back(random_covariance(rng, 0.005, 0.05));
   }
   sc.obs.target = add_noise(rng, sc.obs.target, 0.01);
-  for (TransformModel model :
-       {TransformModel::kRigid, TransformModel::kSimilarity, TransformModel::kAffine}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model :
+       {TransformType::kRigid, TransformType::kSimilarity, TransformType::kAffine}) {
+    SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
     ASSERT_TRUE(st.usable);
@@ -219,7 +219,7 @@ TEST(Precision, NotDeterminedIsAResultNotAnError) {
   std::mt19937_64 rng(8004);
   Scene sc = make_scene(rng, 2);
   AdjustmentStatistics st =
-      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformModel::kSimilarity));
+      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
   EXPECT_FALSE(st.usable);
   EXPECT_NE(st.reason.find("redundancy"), std::string::npos);
   // Collinear control: rotation about the line is not determined.
@@ -228,12 +228,12 @@ TEST(Precision, NotDeterminedIsAResultNotAnError) {
     line.obs.source.col(i) = Eigen::Vector3d(1000, 2000, 100) + i * Eigen::Vector3d(10, 5, 1);
   }
   line.obs.target = line.truth.apply(line.obs.source);
-  st = compute_adjustment_statistics(line.obs, adjusted(line.truth, TransformModel::kRigid));
+  st = compute_adjustment_statistics(line.obs, adjusted(line.truth, TransformType::kRigid));
   EXPECT_FALSE(st.usable);
   // Caller bug: a covariance that is not positive definite.
   Scene bad = make_scene(rng, 5);
   bad.obs.target_covariances.assign(5, Eigen::Matrix3d::Zero());
-  EXPECT_THROW(compute_adjustment_statistics(bad.obs, adjusted(bad.truth, TransformModel::kRigid)),
+  EXPECT_THROW(compute_adjustment_statistics(bad.obs, adjusted(bad.truth, TransformType::kRigid)),
                Error);
 }
 
@@ -267,7 +267,7 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
   double variance_factor_sum = 0.0;
   int global_rejections = 0;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   for (int trial = 0; trial < trials; ++trial) {
     Observations obs = sc.obs;
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -345,9 +345,9 @@ TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
     // Isotropic weights: the closed form is the least-squares optimum (refine_test certifies it).
     const Estimate est = solve(Method::kArunSvd, sc.obs.source, sc.obs.target, sc.obs.weights);
     const AdjustmentStatistics st = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), per_component);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), per_component);
     const AdjustmentStatistics st3 = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), per_point);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), per_point);
     ASSERT_TRUE(st.usable);
     for (const PointStatistics& p : st.points) {
       component_rejections += (p.w.cwiseAbs().array() > st.blunder_critical).count();
@@ -383,7 +383,7 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
     StatisticsOptions options;
     options.blunder_test = test;
     const AdjustmentStatistics st = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), options);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), options);
     ASSERT_TRUE(st.usable);
     EXPECT_EQ(st.worst_point, 13);
     EXPECT_TRUE(st.points[13].rejected);

@@ -168,6 +168,30 @@ TEST_F(BatchTest, ManifestErrorsNameFileLineAndCause) {
   EXPECT_THROW(read_manifest((dir_ / "missing.csv").string()), Error);
 }
 
+// The manifest reads the enums through their name tables: canonical names and aliases ("horn"
+// for horn_symmetric) give the same request; a similarity's scale cannot be "fixed".
+TEST(BatchManifest, OptionColumnsUseTheNameTables) {
+  std::istringstream in(
+      "id,model,control,kind,method,scale,weights,fit_frame\n"
+      "a,m,c,rigid,horn_quaternion,horn,sigma,ecef\n"
+      "b,m,c,affine,affine,horn_symmetric,unit,control\n");
+  const Manifest m = parse_manifest(in, "m.csv", "");
+  ASSERT_EQ(m.jobs.size(), 2u);
+  const SolveRequest& a = m.jobs[0].request;
+  EXPECT_EQ(a.transform_type, TransformType::kRigid);
+  EXPECT_EQ(a.method, Method::kHornQuaternion);
+  EXPECT_EQ(a.scale_mode, ScaleMode::kHornSymmetric);
+  EXPECT_EQ(a.weighting, Weighting::kSigma);
+  EXPECT_EQ(a.fit_frame, FitFrameChoice::kEcef);
+  const SolveRequest& b = m.jobs[1].request;
+  EXPECT_EQ(b.transform_type, TransformType::kAffine);
+  EXPECT_EQ(b.scale_mode, ScaleMode::kHornSymmetric);
+  EXPECT_EQ(b.weighting, Weighting::kUnit);
+  EXPECT_EQ(b.fit_frame, FitFrameChoice::kControl);
+  std::istringstream fixed("id,model,control,scale\na,m,c,fixed\n");
+  EXPECT_THROW(parse_manifest(fixed, "m.csv", ""), Error);
+}
+
 TEST(BatchShard, ParseAndPartition) {
   EXPECT_EQ(parse_shard("3/8").index, 3);
   EXPECT_EQ(parse_shard("3/8").count, 8);

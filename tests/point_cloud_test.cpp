@@ -744,7 +744,7 @@ TEST_F(PointCloudTest, NormalsKeepTheirLengthAndAnIdentityKeepsThemExactly) {
 // A transform file for the frame tests: similarity s R in the fit frame.
 TransformFile frame_transform(const std::string& fit, const Eigen::Matrix3d& r, double s) {
   TransformFile tf;
-  tf.kind = TransformKind::kSimilarity;
+  tf.type = TransformType::kSimilarity;
   tf.similarity.scale = s;
   tf.similarity.rotation = r;
   tf.similarity.translation = Eigen::Vector3d(10.0, -5.0, 2.0);
@@ -777,7 +777,7 @@ TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
     CloudMap(identity, parse_frame("local"))(same);
     EXPECT_EQ(same.normals, in.normals);
     TransformFile affine;
-    affine.kind = TransformKind::kAffine;
+    affine.type = TransformType::kAffine;
     Eigen::Matrix3d a;
     a << 2.0, 0.7, 0.0, 0.0, 1.0, -0.4, 0.1, 0.0, 0.5;
     affine.affine = AffineTransform(a, Eigen::Vector3d::Zero());

@@ -59,7 +59,7 @@ TEST(RefineCertificate, EveryClosedFormWithIsotropicWeights) {
       const Estimate est = solve(method, obs.source, obs.target, obs.weights, SolveOptions{scale});
       ASSERT_TRUE(est.ok()) << est.reason;
       RefineOptions options;
-      options.model = model_for(method, scale);
+      options.type = transform_type(method, scale);
       options.compute_statistics = false;
       const RefineResult res = refine(obs, est, options);
       ASSERT_TRUE(res.usable) << res.reason;
@@ -108,7 +108,7 @@ TEST(RefineCertificate, ReflectionsAreTheO3OptimumNotARigidOne) {
   obs.source = sc.source;
   obs.target = add_noise(rng, sc.clean_target, 0.05);
   RefineOptions options;
-  options.model = TransformModel::kRigid;
+  options.type = TransformType::kRigid;
   options.compute_statistics = false;
   const Estimate rigid_start = solve(Method::kArunSvd, obs.source, obs.target);
   ASSERT_TRUE(rigid_start.ok());
@@ -157,7 +157,7 @@ TEST(Refine, LargeCoordinatesLoseNothing) {
       Eigen::AngleAxisd(1e-3, Eigen::Vector3d(0.3, 0.5, 0.8).normalized()) * truth.rotation;
   start.scale *= 1.0001;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   const RefineResult res = refine(obs, start, options);
   ASSERT_TRUE(res.usable) << res.reason;
   EXPECT_LT(res.residuals.cwiseAbs().maxCoeff(), 1e-6);
@@ -205,10 +205,10 @@ TEST(RefineErrorsInVariables, ZeroModelCovarianceIsThePlainAdjustment) {
   eiv.source_covariances.assign(eiv.size(), Eigen::Matrix3d::Zero());
   const Estimate est = solve(Method::kArunSvd, plain.source, plain.target,
                              plain.reference_weights(), SolveOptions{ScaleMode::kUmeyama});
-  for (TransformModel model : {TransformModel::kSimilarity, TransformModel::kAffine}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model : {TransformType::kSimilarity, TransformType::kAffine}) {
+    SCOPED_TRACE(transform_type_name(model));
     RefineOptions options;
-    options.model = model;
+    options.type = model;
     const RefineResult a = refine(plain, est, options);
     const RefineResult b = refine(eiv, est, options);
     ASSERT_TRUE(a.usable && b.usable);
@@ -238,7 +238,7 @@ TEST(RefineErrorsInVariables, EqualErrorsInBothSetsGiveASymmetricEstimate) {
   inv.target = fwd.source;
   inv.target_covariances = fwd.target_covariances;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   options.compute_statistics = false;
   auto run = [&](Observations o, bool eiv) {
     if (eiv) o.source_covariances = o.target_covariances;
@@ -373,7 +373,7 @@ TEST(Refine, FailureModes) {
   bad.status = Status::kCollinear;
   EXPECT_THROW(refine(obs, bad), Error);
   RefineOptions rigid;
-  rigid.model = TransformModel::kRigid;
+  rigid.type = TransformType::kRigid;
   EXPECT_THROW(refine(obs, est.affine, rigid), Error);
   Observations negative = obs;
   negative.weights = -Eigen::VectorXd::Ones(6);

@@ -227,7 +227,7 @@ TEST(LeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
   obs.target = add_noise(rng, sc.clean_target, 0.01);
   const Estimate est = solve(Method::kArunSvd, obs.source, obs.target);
   AdjustedTransform at;
-  at.model = TransformModel::kRigid;
+  at.type = TransformType::kRigid;
   at.similarity = est.similarity;
   at.affine = est.affine;
   const AdjustmentStatistics st = compute_adjustment_statistics(obs, at);

@@ -60,7 +60,7 @@ std::string error_of(const std::string& text) {
 
 TEST_F(TransformFileTest, ValidFileParses) {
   const TransformFile f = parse_transform_file(similarity_json(), "t.json");
-  EXPECT_EQ(f.kind, TransformKind::kSimilarity);
+  EXPECT_EQ(f.type, TransformType::kSimilarity);
   EXPECT_EQ(f.similarity.scale, 1.5);
   EXPECT_EQ(f.similarity.rotation(0, 1), -1.0);  // row-major: row 0 is [0, -1, 0]
   EXPECT_EQ(f.similarity.translation, Eigen::Vector3d(1, 2, 3));
@@ -88,7 +88,7 @@ TEST_F(TransformFileTest, SimilarityRoundTripIsExact) {
     const std::string file = path("t.json");
     write_transform_file(file, f);
     const TransformFile g = read_transform_file(file);
-    EXPECT_EQ(g.kind, f.kind);
+    EXPECT_EQ(g.type, f.type);
     EXPECT_EQ(g.similarity.scale, f.similarity.scale) << "seed 20240611 trial " << trial;
     EXPECT_EQ(g.similarity.rotation, f.similarity.rotation) << "trial " << trial;
     EXPECT_EQ(g.similarity.translation, f.similarity.translation) << "trial " << trial;
@@ -104,21 +104,21 @@ TEST_F(TransformFileTest, SimilarityRoundTripIsExact) {
 
 TEST_F(TransformFileTest, AffineRigidAndReflectionRoundTrip) {
   TransformFile a;
-  a.kind = TransformKind::kAffine;
+  a.type = TransformType::kAffine;
   a.affine.linear << 1.1, 0.1, 1e-17, -0.2, 0.9, 0.3, 0, 0, 1.0 / 3.0;
   a.affine.translation = Eigen::Vector3d(0.1, 0.2, 0.3);
   write_transform_file(path("a.json"), a);
   const TransformFile a2 = read_transform_file(path("a.json"));
-  EXPECT_EQ(a2.kind, TransformKind::kAffine);
+  EXPECT_EQ(a2.type, TransformType::kAffine);
   EXPECT_EQ(a2.affine.linear, a.affine.linear);
   EXPECT_EQ(a2.affine.translation, a.affine.translation);
 
   TransformFile r;
-  r.kind = TransformKind::kRigid;
+  r.type = TransformType::kRigid;
   r.similarity.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
   write_transform_file(path("r.json"), r);
   const TransformFile r2 = read_transform_file(path("r.json"));
-  EXPECT_EQ(r2.kind, TransformKind::kRigid);
+  EXPECT_EQ(r2.type, TransformType::kRigid);
   EXPECT_EQ(r2.similarity.rotation, r.similarity.rotation);
   EXPECT_EQ(r2.similarity.scale, 1.0);
 

@@ -31,7 +31,7 @@ Eigen::Vector3d truth_ecef(const Eigen::Vector3d& model) {
 
 // The fitted map model -> ECEF.
 Eigen::Vector3d fitted_ecef(const SolveReport& r, const Eigen::Vector3d& model) {
-  return to_ecef(r.fit_frame, r.fit_from_model() * model);
+  return to_ecef(r.fit_frame, r.fit_from_source() * model);
 }
 
 SolveRequest sample_request(const std::string& control, const Frame& frame) {
@@ -138,7 +138,7 @@ TEST(Workflow, WeightsFromSigmasAndAffine) {
     EXPECT_NEAR(p.weight, p.check ? 0.0 : 3.0 / (2 * 0.008 * 0.008 + 0.015 * 0.015), 1e-6);
   }
   q.weighting = Weighting::kUnit;
-  q.kind = TransformKind::kAffine;
+  q.transform_type = TransformType::kAffine;
   const SolveReport a = run_solve(q);
   ASSERT_TRUE(a.ok()) << a.estimate.reason;
   EXPECT_EQ(a.method, Method::kAffine);
@@ -158,7 +158,7 @@ TEST(Workflow, BadRequestsAreErrors) {
     EXPECT_NE(std::string(e.what()).find("check point 'NOPE'"), std::string::npos) << e.what();
   }
   q = sample_request("control_geodetic.csv", Frame::geodetic());
-  q.kind = TransformKind::kAffine;
+  q.transform_type = TransformType::kAffine;
   q.method = Method::kArunSvd;
   EXPECT_THROW(run_solve(q), Error);
   q = sample_request("control_ecef.csv", Frame::local());

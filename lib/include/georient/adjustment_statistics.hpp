@@ -54,18 +54,6 @@
 
 namespace georient {
 
-/// The transform group that is adjusted.
-enum class TransformModel {
-  kRigid,       ///< R, t (6 parameters); the scale is held at the start's value (normally 1)
-  kSimilarity,  ///< s, R, t (7 parameters)
-  kAffine,      ///< A, t (12 parameters)
-};
-
-/// Stable lower-case name: "rigid", "similarity", "affine".
-const char* transform_model_name(TransformModel model);
-/// Number of parameters u of the model: 6, 7, 12.
-int parameter_count(TransformModel model);
-
 /// Corresponding points with their a-priori precision. Points are columns; the vectors of
 /// covariances are either empty or hold one matrix per point.
 struct Observations {
@@ -100,10 +88,10 @@ struct Observations {
 /// (no loss for coordinates of any magnitude). Zero when no weight is positive.
 Eigen::Vector3d weighted_centroid(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& weights);
 
-/// A transform in the form any model can use: the affine map target = linear * source + t, and
-/// the similarity parts when the model is rigid or similar.
+/// A transform in the form any transform type can use: the affine map target = linear * source +
+/// t, and the similarity parts when the type is rigid or similarity.
 struct AdjustedTransform {
-  TransformModel model = TransformModel::kSimilarity;
+  TransformType type = TransformType::kSimilarity;
   SimilarityTransform similarity;  ///< valid for kRigid / kSimilarity
   AffineTransform affine;          ///< always valid (= similarity for kRigid / kSimilarity)
 };
@@ -144,15 +132,15 @@ struct StatisticsOptions {
 struct AdjustmentStatistics {
   bool usable = false;
   std::string reason;
-  TransformModel model = TransformModel::kSimilarity;
-  Eigen::Index num_points = 0;        ///< points used, n
-  Eigen::Index num_observations = 0;  ///< 3n
-  int num_parameters = 0;             ///< u
-  Eigen::Index redundancy = 0;        ///< r = 3n - u
-  double weighted_square_sum = 0.0;   ///< Omega = v^T P v
-  double variance_factor = 0.0;       ///< sigma0^2 = Omega / r
-  double sigma0 = 0.0;                ///< sqrt(sigma0^2)
-  double rms_residual = 0.0;          ///< sqrt(sum |v_i|^2 / n), metres
+  TransformType type = TransformType::kSimilarity;  ///< the adjusted parameters
+  Eigen::Index num_points = 0;                      ///< points used, n
+  Eigen::Index num_observations = 0;                ///< 3n
+  int num_parameters = 0;                           ///< u
+  Eigen::Index redundancy = 0;                      ///< r = 3n - u
+  double weighted_square_sum = 0.0;                 ///< Omega = v^T P v
+  double variance_factor = 0.0;                     ///< sigma0^2 = Omega / r
+  double sigma0 = 0.0;                              ///< sqrt(sigma0^2)
+  double rms_residual = 0.0;                        ///< sqrt(sum |v_i|^2 / n), metres
 
   /// Global test: Omega ~ chi^2(r); passes when lower <= Omega <= upper (two-sided, global_alpha).
   double global_alpha = 0.05;

@@ -49,10 +49,13 @@
 #include <functional>
 #include <istream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "georient/error.hpp"
+#include "georient/names.hpp"
 #include "georient/workflow.hpp"
 
 namespace georient {
@@ -105,8 +108,10 @@ enum class JobState {
   kError,         ///< unreadable or malformed input, or an output that could not be written
 };
 
-/// "solved", "undetermined", "error".
+/// The name table (names.hpp): "solved", "undetermined", "error".
+EnumNames<JobState> job_state_names();
 const char* job_state_name(JobState state);
+std::optional<JobState> job_state_from_name(std::string_view name);
 
 /// One summary row.
 struct JobResult {

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "georient/moments.hpp"
+#include "georient/names.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
@@ -74,7 +75,9 @@ enum class Group { kSO3, kO3, kGL3 };
 
 /// Every method, in declaration order.
 const std::vector<Method>& all_methods();
-/// Stable lower-case name used on the command line and in reports, e.g. "arun_svd".
+/// The name table (names.hpp): stable lower-case names used on the command line, in the batch
+/// manifest and in reports, e.g. "arun_svd".
+EnumNames<Method> method_names();
 const char* method_name(Method method);
 /// Inverse of method_name; std::nullopt for an unknown name.
 std::optional<Method> method_from_name(std::string_view name);
@@ -91,8 +94,19 @@ enum class ScaleMode {
   kHornSymmetric,  ///< s = sqrt(tr(Sq) / tr(Sp)) (Horn 1987, §2.D): symmetric, 1/s on swapping.
 };
 
-/// Stable lower-case name: "fixed", "umeyama", "horn_symmetric".
+/// The name table: "fixed", "umeyama", "horn_symmetric" (written), and "horn", an alias of
+/// "horn_symmetric" that the command line and the batch manifest have always accepted.
+EnumNames<ScaleMode> scale_mode_names();
 const char* scale_mode_name(ScaleMode mode);
+std::optional<ScaleMode> scale_mode_from_name(std::string_view name);
+
+/// The transform type (transform.hpp) that `method` estimates with scale mode `scale`: kAffine for
+/// the GL(3) methods, whatever the scale mode (they are an Error with any but kFixed); kRigid for
+/// ScaleMode::kFixed; kSimilarity otherwise. Method and ScaleMode say HOW the parameters are
+/// estimated (which paper's closed form, which scale estimator), TransformType says WHICH
+/// parameters there are; several closed forms estimate the same type, so the map goes one way
+/// only. The refinement of a closed form adjusts this type (RefineOptions::type).
+TransformType transform_type(Method method, ScaleMode scale);
 
 /// What the data and the method made of each other. Usable statuses come first.
 enum class Status {
@@ -115,8 +129,10 @@ enum class Status {
 
 /// True for kOk, kReflectionCorrected and kReflection: the transform fields hold the optimum.
 bool is_usable(Status status);
-/// Stable lower-case name, e.g. "reflection_corrected".
+/// The name table: stable lower-case names, e.g. "reflection_corrected" (reports, batch summary).
+EnumNames<Status> status_names();
 const char* status_name(Status status);
+std::optional<Status> status_from_name(std::string_view name);
 
 /// Numbers behind the status, for reports. A status-only solve (SolveOptions::diagnostics ==
 /// false) that the cheap certificate answered leaves the floating-point numbers NaN and

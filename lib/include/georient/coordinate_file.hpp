@@ -111,6 +111,7 @@
 #include <Eigen/Core>
 
 #include "georient/geodesy.hpp"
+#include "georient/names.hpp"
 
 namespace georient {
 
@@ -126,8 +127,10 @@ enum class LengthUnit {
   kFoot,          ///< international foot, 0.3048 m exactly
   kUsSurveyFoot,  ///< US survey foot, 1200/3937 m
 };
-/// "mm", "cm", "m", "ft", "usft" (also metre/meter(s), foot/feet, us_ft, survey_ft);
-/// std::nullopt when unknown. Case-insensitive. Never returns kUnknown.
+/// The name table (names.hpp): "mm", "cm", "m", "ft", "usft", then the aliases (metre/meter(s),
+/// foot/feet, intl_ft, us_ft, survey_ft, us_survey_foot/feet, sft). kUnknown is not in it.
+EnumNames<LengthUnit> length_unit_names();
+/// A name or alias of the table, case-insensitive; std::nullopt when unknown. Never kUnknown.
 std::optional<LengthUnit> length_unit_from_name(std::string_view name);
 /// "units" (kUnknown), "mm", "cm", "m", "ft", "usft".
 const char* length_unit_name(LengthUnit unit);

@@ -39,8 +39,11 @@
 // Layer: io (target georient_io, sources in lib/src/io/; docs/ARCHITECTURE.md).
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 
+#include "georient/names.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
@@ -51,8 +54,10 @@ enum class HelmertConvention {
   kCoordinateFrame,  ///< `coordinate_frame`, EPSG 9607: R = (Rx(rx) Ry(ry) Rz(rz))^T
 };
 
-/// "position_vector" or "coordinate_frame".
+/// The name table (names.hpp): "position_vector", "coordinate_frame".
+EnumNames<HelmertConvention> helmert_convention_names();
 const char* helmert_convention_name(HelmertConvention convention);
+std::optional<HelmertConvention> helmert_convention_from_name(std::string_view name);
 
 /// Seven Helmert parameters in the published units.
 struct HelmertParameters {

@@ -37,6 +37,7 @@
 #include <string>
 
 #include "georient/closed_form.hpp"
+#include "georient/names.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
@@ -72,8 +73,10 @@ enum class IcpStatus {
   kNonFiniteInput,         ///< a source or target coordinate (or the initial transform) is NaN/inf
 };
 
-/// Stable lower-case name, e.g. "max_iterations".
+/// The name table (names.hpp): stable lower-case names, e.g. "max_iterations".
+EnumNames<IcpStatus> icp_status_names();
 const char* icp_status_name(IcpStatus status);
+std::optional<IcpStatus> icp_status_from_name(std::string_view name);
 
 /// Which convergence test fired (kNone unless status == kConverged).
 enum class IcpStopCriterion { kNone, kIncrement, kRmsChange };

@@ -33,6 +33,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
+#include <string_view>
+
+#include "georient/names.hpp"
 
 namespace georient {
 
@@ -92,8 +96,12 @@ enum class MomentsKernel {
 };
 /// True if this build and this CPU can run `kernel`.
 bool moments_kernel_available(MomentsKernel kernel);
+/// The name table (names.hpp): "auto", "portable", "avx2_fma", "avx512", "scalar".
+EnumNames<MomentsKernel> moments_kernel_names();
 /// "portable", "avx2_fma", "avx512" or "scalar": what `kernel` runs here (kAuto resolved).
 const char* moments_kernel_name(MomentsKernel kernel);
+/// Inverse of the table ("auto" gives kAuto); std::nullopt for an unknown name.
+std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name);
 /// compute_moments() with unit weights through the given loop; Error if it is not available.
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
                              const Eigen::Ref<const Eigen::Matrix3Xd>& target,

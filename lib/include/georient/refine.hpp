@@ -1,7 +1,7 @@
 // georient: iterative least-squares refinement of an absolute orientation (Ceres).
 //
 // Model (the convention of transform.hpp):  target_i = s R source_i + t + e_i,  e_i ~ N(0, C_i).
-// refine() minimises, over the parameters of the chosen TransformModel,
+// refine() minimises, over the parameters of the chosen TransformType,
 //
 //     F = 1/2 sum_i rho( | L_i^-1 (target_i - s R source_i - t) |^2 ),  C_i = L_i L_i^T,     (1)
 //
@@ -9,16 +9,16 @@
 //   * C_i = Sigma_target_i (full 3x3 control covariance, or I / w_i for a scalar weight): the
 //     Gauss-Markov weighted least squares. Whitening by the Cholesky factor: |L^-1 e|^2 = e^T C^-1
 //     e.
-//   * With model covariances Sigma_source_i, C_i = Sigma_target_i + (sR) Sigma_source_i (sR)^T is
+//   * With source covariances Sigma_source_i, C_i = Sigma_target_i + (sR) Sigma_source_i (sR)^T is
 //     formed from the CURRENT parameters inside the cost (automatic differentiation through the
 //     3x3 Cholesky factor). This is the exact errors-in-variables (Gauss-Helmert) adjustment: the
-//     model is linear in the true source points P_i, so minimising the joint criterion
-//     |target - sR P - t|^2_{Sigma_t^-1} + |source - P|^2_{Sigma_s^-1} over P_i in closed form
-//     leaves exactly e^T C_i^-1 e with this C_i (a profile likelihood). We chose it over adding the
-//     3n true points as Ceres parameters because it keeps the problem at u = 6, 7 or 12 parameters
-//     for any n, and it has the same optimum; over re-weighting iterations with C_i frozen because
-//     those converge to a slightly different point (they drop dC/dtheta) and need an outer loop.
-//     With all Sigma_source_i = 0 it reduces exactly to the plain weighted problem.
+//     observation equation is linear in the true source points P_i, so minimising the joint
+//     criterion |target - sR P - t|^2_{Sigma_t^-1} + |source - P|^2_{Sigma_s^-1} over P_i in closed
+//     form leaves exactly e^T C_i^-1 e with this C_i (a profile likelihood). We chose it over
+//     adding the 3n true points as Ceres parameters because it keeps the problem at u = 6, 7 or 12
+//     parameters for any n, and it has the same optimum; over re-weighting iterations with C_i
+//     frozen because those converge to a slightly different point (they drop dC/dtheta) and need an
+//     outer loop. With all Sigma_source_i = 0 it reduces exactly to the plain weighted problem.
 //   * rho is the identity, or a Huber / Cauchy loss whose scale is given in metres (see
 //   RobustLoss).
 //
@@ -31,7 +31,7 @@
 //     target_i - q0 = s R (source_i - p0) + d,      d = s R p0 + t - q0,
 //
 // so every residual is formed from numbers of the size of the block. Afterwards the parameters are
-// mapped back to target = s R source + t with t = q0 + d - s R p0. The affine model is shifted the
+// mapped back to target = s R source + t with t = q0 + d - s R p0. The affine type is shifted the
 // same way (d = A p0 + t - q0). A start whose rotation is a reflection (det R = -1, the O(3)
 // closed forms) is refined within the reflections: R = Q diag(1, 1, -1), Q a rotation.
 //
@@ -48,9 +48,11 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "georient/adjustment_statistics.hpp"
 #include "georient/closed_form.hpp"
+#include "georient/names.hpp"
 
 namespace georient {
 
@@ -60,6 +62,11 @@ enum class LossType {
   kHuber,    ///< rho(s) = s for s <= a^2, 2 a sqrt(s) - a^2 beyond
   kCauchy,   ///< rho(s) = a^2 log(1 + s / a^2)
 };
+
+/// The name table (names.hpp): "squared", "huber", "cauchy" (`solve --loss huber:0.05`).
+EnumNames<LossType> loss_type_names();
+const char* loss_type_name(LossType type);
+std::optional<LossType> loss_type_from_name(std::string_view name);
 
 /// A robust loss with its scale in metres. The whitened residual of point i is in units of the
 /// point's sigma; the scale a (metres) is converted per point to a / sqrt(tr C_i / 3), so the
@@ -72,7 +79,7 @@ struct RobustLoss {
 
 /// Options of refine(). Fields carry their defaults.
 struct RefineOptions {
-  TransformModel model = TransformModel::kSimilarity;
+  TransformType type = TransformType::kSimilarity;  ///< the parameters adjusted
   RobustLoss loss;
   int max_iterations = 100;
   /// Ceres stopping tolerances: relative cost change, relative step, projected gradient max-norm.
@@ -119,22 +126,18 @@ struct RefineResult {
   std::optional<AdjustmentStatistics> statistics;
 };
 
-/// Refines a closed-form estimate. options.model kRigid/kSimilarity start from
+/// Refines a closed-form estimate. options.type kRigid/kSimilarity start from
 /// `start.similarity` (an affine-method start is projected: its polar rotation and
 /// cube-root-of-det scale); kAffine starts from `start.affine`. A non-usable start throws Error.
 RefineResult refine(const Observations& observations, const Estimate& start,
                     const RefineOptions& options = {});
 
-/// Refines from a similarity (options.model kRigid or kSimilarity; kAffine starts from its sR, t).
+/// Refines from a similarity (options.type kRigid or kSimilarity; kAffine starts from its sR, t).
 RefineResult refine(const Observations& observations, const SimilarityTransform& start,
                     const RefineOptions& options = {});
 
-/// Refines from an affine transform (options.model must be kAffine, else Error).
+/// Refines from an affine transform (options.type must be kAffine, else Error).
 RefineResult refine(const Observations& observations, const AffineTransform& start,
                     const RefineOptions& options = {});
-
-/// The model that matches a closed-form method and scale mode: kAffine for the GL(3) methods,
-/// kRigid for ScaleMode::kFixed, kSimilarity otherwise.
-TransformModel model_for(Method method, ScaleMode scale);
 
 }  // namespace georient

@@ -26,8 +26,30 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
+#include <string_view>
+
+#include "georient/names.hpp"
 
 namespace georient {
+
+/// The type of a transform: which parameters it has. One enum for every layer: the transform
+/// file's "kind", the adjustment's parameter set (refine, adjustment statistics), the solve
+/// request (`--kind`). A closed form's Method and ScaleMode are a different thing (how the
+/// parameters are estimated); closed_form.hpp's transform_type() maps them to the type they give.
+enum class TransformType {
+  kRigid,       ///< target = R source + t: R, t (6 parameters; the scale is 1)
+  kSimilarity,  ///< target = s R source + t: s, R, t (7 parameters)
+  kAffine,      ///< target = A source + t: A, t (12 parameters)
+};
+
+/// The name table: "rigid", "similarity", "affine" (names.hpp).
+EnumNames<TransformType> transform_type_names();
+const char* transform_type_name(TransformType type);
+/// Inverse of transform_type_name; std::nullopt for an unknown name.
+std::optional<TransformType> transform_type_from_name(std::string_view name);
+/// Number of parameters u: 6, 7, 12.
+int parameter_count(TransformType type);
 
 /// Rigid transform: target = R * source + t, with R a proper rotation (det R = +1).
 struct RigidTransform {

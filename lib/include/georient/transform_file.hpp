@@ -70,15 +70,10 @@ constexpr std::size_t kMaxTransformFileBytes = std::size_t{1} << 20;
 /// The version this library writes and the only one it reads.
 constexpr int kTransformFileVersion = 1;
 
-/// Which member of TransformFile holds the map.
-enum class TransformKind { kSimilarity, kRigid, kAffine };
-
-/// "similarity", "rigid", "affine".
-const char* transform_kind_name(TransformKind kind);
-
 /// Contents of a transform file; see the file comment for the meaning of every field.
 struct TransformFile {
-  TransformKind kind = TransformKind::kSimilarity;
+  /// The "kind" key: which member holds the map (transform_type_name() names it).
+  TransformType type = TransformType::kSimilarity;
   /// The map for kSimilarity and kRigid (scale == 1 for kRigid): fit = s R source + t.
   SimilarityTransform similarity;
   /// The map for kAffine: fit = A source + t.

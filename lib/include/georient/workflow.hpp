@@ -48,7 +48,8 @@ enum class FitFrameChoice {
   kControl,  ///< the control frame's own coordinates (UTM: the grid, distortions and all)
 };
 
-/// "auto", "enu", "ecef", "control"; and the inverse (std::nullopt when unknown).
+/// The name table (names.hpp): "auto", "enu", "ecef", "control" (`--fit-frame`, the manifest).
+EnumNames<FitFrameChoice> fit_frame_choice_names();
 const char* fit_frame_choice_name(FitFrameChoice choice);
 std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name);
 
@@ -60,6 +61,12 @@ enum class Weighting {
   kSigma,  ///< w = 1 / mean variance, mean variance = trace(covariance) / 3 of the control
            ///< point's sigmas (metres); a control point without sigmas is an Error
 };
+
+/// The name table (names.hpp): "unit", "sigma" (`--weights`, the manifest). What weighted a
+/// finished fit, which may be "covariance", is weighting_name(const SolveReport&) below.
+EnumNames<Weighting> weighting_names();
+const char* weighting_name(Weighting weighting);
+std::optional<Weighting> weighting_from_name(std::string_view name);
 
 /// What to do beyond the closed form (all off by default). Precision and blunder tests need
 /// a-priori sigmas: from the control file's sigma columns, or `apriori_sigma_m`.
@@ -88,7 +95,7 @@ struct SolveRequest {
   ReadOptions model_read;
   ReadOptions control_read;
   FitFrameChoice fit_frame = FitFrameChoice::kAuto;
-  TransformKind kind = TransformKind::kSimilarity;
+  TransformType transform_type = TransformType::kSimilarity;  ///< `--kind`
   /// The closed form; std::nullopt picks arun_svd for rigid/similarity and affine for affine.
   std::optional<Method> method;
   /// Scale estimator for a similarity (ignored otherwise).
@@ -154,7 +161,7 @@ ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool chec
 
 /// The result of a solve job.
 ///
-/// The FINAL transform (fit_from_model(), final_similarity()) is the one every residual, RMS,
+/// The FINAL transform (fit_from_source(), final_similarity()) is the one every residual, RMS,
 /// map and the transform file use: the adjustment's when one ran, else the closed form. With an
 /// adjustment the closed form `estimate` is only its initial estimate, computed on all control
 /// points (the ones RANSAC or snooping rejected later included).
@@ -196,12 +203,13 @@ struct SolveReport {
   ResidualSummary check_summary;
   std::vector<std::string> only_in_model;  ///< ids without a partner (listed, not used)
   std::vector<std::string> only_in_control;
-  /// The final map model -> fit frame: the refined transform when a refinement ran, else the
-  /// closed form (affine for an affine fit; else the similarity).
-  AffineTransform fit_from_model() const {
+  /// The final map source (the model) -> fit frame: the refined transform when a refinement ran,
+  /// else the closed form (affine for an affine fit; else the similarity). The same map as the
+  /// transform file's TransformFile::fit_from_source().
+  AffineTransform fit_from_source() const {
     return refinement ? refinement->transform.affine : estimate.affine;
   }
-  /// The final similarity (rigid/similarity kinds).
+  /// The final similarity (rigid/similarity types).
   SimilarityTransform final_similarity() const {
     return refinement ? refinement->transform.similarity : estimate.similarity;
   }

@@ -32,6 +32,12 @@
 namespace georient {
 namespace {
 
+constexpr NameEntry<JobState> kJobStateNames[] = {
+    {JobState::kSolved, "solved"},
+    {JobState::kUndetermined, "undetermined"},
+    {JobState::kError, "error"},
+};
+
 namespace fs = std::filesystem;
 
 std::string trim(std::string_view s) {
@@ -184,39 +190,35 @@ void apply_option(Column col, const std::string& value, BatchJob& job) {
       q.fit_frame = *f;
       return;
     }
-    case Column::kKind:
-      if (value == "rigid") {
-        q.kind = TransformKind::kRigid;
-      } else if (value == "similarity") {
-        q.kind = TransformKind::kSimilarity;
-      } else if (value == "affine") {
-        q.kind = TransformKind::kAffine;
-      } else {
-        throw Error("unknown kind '" + value + "' (rigid, similarity, affine)");
+    case Column::kKind: {
+      const auto type = transform_type_from_name(value);
+      if (!type) {
+        throw Error("unknown kind '" + value + "' (" + transform_type_names().list() + ")");
       }
+      q.transform_type = *type;
       return;
+    }
     case Column::kMethod:
       q.method = method_from_name(value);
-      if (!q.method) throw Error("unknown method '" + value + "'");
+      if (!q.method) throw Error("unknown method '" + value + "' (" + method_names().list() + ")");
       return;
-    case Column::kScale:
-      if (value == "umeyama") {
-        q.scale_mode = ScaleMode::kUmeyama;
-      } else if (value == "horn") {
-        q.scale_mode = ScaleMode::kHornSymmetric;
-      } else {
-        throw Error("unknown scale '" + value + "' (umeyama, horn)");
+    case Column::kScale: {
+      // A similarity's scale estimator: "fixed" is not one (that is kind rigid).
+      const auto scale = scale_mode_from_name(value);
+      if (!scale || *scale == ScaleMode::kFixed) {
+        throw Error("unknown scale '" + value + "' (umeyama, horn_symmetric or horn)");
       }
+      q.scale_mode = *scale;
       return;
-    case Column::kWeights:
-      if (value == "unit") {
-        q.weighting = Weighting::kUnit;
-      } else if (value == "sigma") {
-        q.weighting = Weighting::kSigma;
-      } else {
-        throw Error("unknown weights '" + value + "' (unit, sigma)");
+    }
+    case Column::kWeights: {
+      const auto weighting = weighting_from_name(value);
+      if (!weighting) {
+        throw Error("unknown weights '" + value + "' (" + weighting_names().list() + ")");
       }
+      q.weighting = *weighting;
       return;
+    }
     case Column::kCheck:
       q.check_ids = split_check_ids(value);
       return;
@@ -413,16 +415,10 @@ bool in_shard(std::size_t job_index, const Shard& shard) {
          static_cast<std::size_t>(shard.index - 1);
 }
 
-const char* job_state_name(JobState state) {
-  switch (state) {
-    case JobState::kSolved:
-      return "solved";
-    case JobState::kUndetermined:
-      return "undetermined";
-    case JobState::kError:
-      return "error";
-  }
-  return "error";
+EnumNames<JobState> job_state_names() { return names(kJobStateNames); }
+const char* job_state_name(JobState state) { return job_state_names().name(state); }
+std::optional<JobState> job_state_from_name(std::string_view name) {
+  return job_state_names().from_name(name);
 }
 
 std::size_t BatchResult::count(JobState state) const {

@@ -243,26 +243,60 @@ enum class Paper { kLorusso, kMakovetskii };  // the file that holds the method
 
 struct MethodInfo {
   Method method;
-  const char* name;
   Group group;
   Paper paper;
 };
 
 constexpr std::array<MethodInfo, 13> kMethods = {{
-    {Method::kArunSvd, "arun_svd", Group::kSO3, Paper::kLorusso},
-    {Method::kArunSvdO3, "arun_svd_o3", Group::kO3, Paper::kLorusso},
-    {Method::kHornMatrix, "horn_matrix", Group::kSO3, Paper::kLorusso},
-    {Method::kHornQuaternion, "horn_quaternion", Group::kSO3, Paper::kLorusso},
-    {Method::kWalkerDualQuaternion, "walker_dual_quaternion", Group::kSO3, Paper::kLorusso},
-    {Method::kAffine, "affine", Group::kGL3, Paper::kMakovetskii},
-    {Method::kAffineProjectedO3, "affine_o3", Group::kO3, Paper::kMakovetskii},
-    {Method::kAffineProjectedO3Svd, "affine_o3_svd", Group::kO3, Paper::kMakovetskii},
-    {Method::kAffineProjectedSO3, "affine_so3", Group::kSO3, Paper::kMakovetskii},
-    {Method::kExactO3, "exact_o3", Group::kO3, Paper::kMakovetskii},
-    {Method::kExactO3Svd, "exact_o3_svd", Group::kO3, Paper::kMakovetskii},
-    {Method::kExactSO3, "exact_so3", Group::kSO3, Paper::kMakovetskii},
-    {Method::kExactSO3Svd, "exact_so3_svd", Group::kSO3, Paper::kMakovetskii},
+    {Method::kArunSvd, Group::kSO3, Paper::kLorusso},
+    {Method::kArunSvdO3, Group::kO3, Paper::kLorusso},
+    {Method::kHornMatrix, Group::kSO3, Paper::kLorusso},
+    {Method::kHornQuaternion, Group::kSO3, Paper::kLorusso},
+    {Method::kWalkerDualQuaternion, Group::kSO3, Paper::kLorusso},
+    {Method::kAffine, Group::kGL3, Paper::kMakovetskii},
+    {Method::kAffineProjectedO3, Group::kO3, Paper::kMakovetskii},
+    {Method::kAffineProjectedO3Svd, Group::kO3, Paper::kMakovetskii},
+    {Method::kAffineProjectedSO3, Group::kSO3, Paper::kMakovetskii},
+    {Method::kExactO3, Group::kO3, Paper::kMakovetskii},
+    {Method::kExactO3Svd, Group::kO3, Paper::kMakovetskii},
+    {Method::kExactSO3, Group::kSO3, Paper::kMakovetskii},
+    {Method::kExactSO3Svd, Group::kSO3, Paper::kMakovetskii},
 }};
+
+constexpr NameEntry<Method> kMethodNames[] = {
+    {Method::kArunSvd, "arun_svd"},
+    {Method::kArunSvdO3, "arun_svd_o3"},
+    {Method::kHornMatrix, "horn_matrix"},
+    {Method::kHornQuaternion, "horn_quaternion"},
+    {Method::kWalkerDualQuaternion, "walker_dual_quaternion"},
+    {Method::kAffine, "affine"},
+    {Method::kAffineProjectedO3, "affine_o3"},
+    {Method::kAffineProjectedO3Svd, "affine_o3_svd"},
+    {Method::kAffineProjectedSO3, "affine_so3"},
+    {Method::kExactO3, "exact_o3"},
+    {Method::kExactO3Svd, "exact_o3_svd"},
+    {Method::kExactSO3, "exact_so3"},
+    {Method::kExactSO3Svd, "exact_so3_svd"},
+};
+
+constexpr NameEntry<ScaleMode> kScaleModeNames[] = {
+    {ScaleMode::kFixed, "fixed"},
+    {ScaleMode::kUmeyama, "umeyama"},
+    {ScaleMode::kHornSymmetric, "horn_symmetric"},
+    {ScaleMode::kHornSymmetric, "horn"},  // alias: the CLI's and the manifest's name since 0.1
+};
+
+constexpr NameEntry<Status> kStatusNames[] = {
+    {Status::kOk, "ok"},
+    {Status::kReflectionCorrected, "reflection_corrected"},
+    {Status::kReflection, "reflection"},
+    {Status::kPlanar, "planar"},
+    {Status::kCollinear, "collinear"},
+    {Status::kAmbiguous, "ambiguous"},
+    {Status::kCoincident, "coincident"},
+    {Status::kTooFewPoints, "too_few_points"},
+    {Status::kNonFiniteInput, "non_finite_input"},
+};
 
 // The table lists the methods in the order of the enum, so a method's value is its index.
 constexpr bool in_enum_order() {
@@ -291,29 +325,25 @@ const std::vector<Method>& all_methods() {
   return methods;
 }
 
-const char* method_name(Method method) { return info(method).name; }
-
+EnumNames<Method> method_names() { return names(kMethodNames); }
+const char* method_name(Method method) { return method_names().name(method); }
 std::optional<Method> method_from_name(std::string_view name) {
-  for (const auto& m : kMethods) {
-    if (name == m.name) return m.method;
-  }
-  return std::nullopt;
+  return method_names().from_name(name);
 }
 
 Group method_group(Method method) { return info(method).group; }
 
 int minimum_points(Method method) { return is_affine_family(method) ? 4 : 3; }
 
-const char* scale_mode_name(ScaleMode mode) {
-  switch (mode) {
-    case ScaleMode::kFixed:
-      return "fixed";
-    case ScaleMode::kUmeyama:
-      return "umeyama";
-    case ScaleMode::kHornSymmetric:
-      return "horn_symmetric";
-  }
-  return "fixed";
+EnumNames<ScaleMode> scale_mode_names() { return names(kScaleModeNames); }
+const char* scale_mode_name(ScaleMode mode) { return scale_mode_names().name(mode); }
+std::optional<ScaleMode> scale_mode_from_name(std::string_view name) {
+  return scale_mode_names().from_name(name);
+}
+
+TransformType transform_type(Method method, ScaleMode scale) {
+  if (method_group(method) == Group::kGL3) return TransformType::kAffine;
+  return scale == ScaleMode::kFixed ? TransformType::kRigid : TransformType::kSimilarity;
 }
 
 bool is_usable(Status status) {
@@ -321,28 +351,10 @@ bool is_usable(Status status) {
          status == Status::kReflection;
 }
 
-const char* status_name(Status status) {
-  switch (status) {
-    case Status::kOk:
-      return "ok";
-    case Status::kReflectionCorrected:
-      return "reflection_corrected";
-    case Status::kReflection:
-      return "reflection";
-    case Status::kPlanar:
-      return "planar";
-    case Status::kCollinear:
-      return "collinear";
-    case Status::kAmbiguous:
-      return "ambiguous";
-    case Status::kCoincident:
-      return "coincident";
-    case Status::kTooFewPoints:
-      return "too_few_points";
-    case Status::kNonFiniteInput:
-      return "non_finite_input";
-  }
-  return "unknown";
+EnumNames<Status> status_names() { return names(kStatusNames); }
+const char* status_name(Status status) { return status_names().name(status); }
+std::optional<Status> status_from_name(std::string_view name) {
+  return status_names().from_name(name);
 }
 
 namespace {

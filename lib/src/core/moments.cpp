@@ -255,17 +255,22 @@ bool moments_kernel_available(MomentsKernel kernel) {
   return false;
 }
 
+namespace {
+
+constexpr NameEntry<MomentsKernel> kMomentsKernelNames[] = {
+    {MomentsKernel::kAuto, "auto"},        {MomentsKernel::kPortable, "portable"},
+    {MomentsKernel::kAvx2Fma, "avx2_fma"}, {MomentsKernel::kAvx512, "avx512"},
+    {MomentsKernel::kScalar, "scalar"},
+};
+
+}  // namespace
+
+EnumNames<MomentsKernel> moments_kernel_names() { return names(kMomentsKernelNames); }
 const char* moments_kernel_name(MomentsKernel kernel) {
-  switch (resolve(kernel)) {
-    case MomentsKernel::kAvx512:
-      return "avx512";
-    case MomentsKernel::kAvx2Fma:
-      return "avx2_fma";
-    case MomentsKernel::kScalar:
-      return "scalar";
-    default:
-      return "portable";
-  }
+  return moments_kernel_names().name(resolve(kernel));
+}
+std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name) {
+  return moments_kernel_names().from_name(name);
 }
 
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,

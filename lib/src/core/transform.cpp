@@ -7,6 +7,34 @@
 
 namespace georient {
 
+namespace {
+
+constexpr NameEntry<TransformType> kTransformTypeNames[] = {
+    {TransformType::kRigid, "rigid"},
+    {TransformType::kSimilarity, "similarity"},
+    {TransformType::kAffine, "affine"},
+};
+
+}  // namespace
+
+EnumNames<TransformType> transform_type_names() { return names(kTransformTypeNames); }
+const char* transform_type_name(TransformType type) { return transform_type_names().name(type); }
+std::optional<TransformType> transform_type_from_name(std::string_view name) {
+  return transform_type_names().from_name(name);
+}
+
+int parameter_count(TransformType type) {
+  switch (type) {
+    case TransformType::kRigid:
+      return 6;
+    case TransformType::kSimilarity:
+      return 7;
+    case TransformType::kAffine:
+      return 12;
+  }
+  throw Error("unknown georient::TransformType value");
+}
+
 RigidTransform RigidTransform::inverse() const {
   RigidTransform inv;
   inv.rotation = rotation.transpose();

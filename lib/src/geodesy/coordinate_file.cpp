@@ -990,43 +990,47 @@ class IdHashes {
 
 }  // namespace
 
+namespace {
+
+// Canonical names first (what reports print); kUnknown has none to read: it is never a choice.
+constexpr NameEntry<LengthUnit> kLengthUnitNames[] = {
+    {LengthUnit::kMillimetre, "mm"},
+    {LengthUnit::kCentimetre, "cm"},
+    {LengthUnit::kMetre, "m"},
+    {LengthUnit::kFoot, "ft"},
+    {LengthUnit::kUsSurveyFoot, "usft"},
+    {LengthUnit::kMillimetre, "millimetre"},
+    {LengthUnit::kMillimetre, "millimeter"},
+    {LengthUnit::kMillimetre, "millimetres"},
+    {LengthUnit::kMillimetre, "millimeters"},
+    {LengthUnit::kCentimetre, "centimetre"},
+    {LengthUnit::kCentimetre, "centimeter"},
+    {LengthUnit::kCentimetre, "centimetres"},
+    {LengthUnit::kCentimetre, "centimeters"},
+    {LengthUnit::kMetre, "metre"},
+    {LengthUnit::kMetre, "meter"},
+    {LengthUnit::kMetre, "metres"},
+    {LengthUnit::kMetre, "meters"},
+    {LengthUnit::kFoot, "foot"},
+    {LengthUnit::kFoot, "feet"},
+    {LengthUnit::kFoot, "intl_ft"},
+    {LengthUnit::kUsSurveyFoot, "us_ft"},
+    {LengthUnit::kUsSurveyFoot, "survey_ft"},
+    {LengthUnit::kUsSurveyFoot, "us_survey_foot"},
+    {LengthUnit::kUsSurveyFoot, "us_survey_feet"},
+    {LengthUnit::kUsSurveyFoot, "sft"},
+};
+
+}  // namespace
+
+EnumNames<LengthUnit> length_unit_names() { return names(kLengthUnitNames); }
+
 std::optional<LengthUnit> length_unit_from_name(std::string_view name) {
-  const std::string n = normalise_name(name);
-  if (n == "mm" || n == "millimetre" || n == "millimeter" || n == "millimetres" ||
-      n == "millimeters") {
-    return LengthUnit::kMillimetre;
-  }
-  if (n == "cm" || n == "centimetre" || n == "centimeter" || n == "centimetres" ||
-      n == "centimeters") {
-    return LengthUnit::kCentimetre;
-  }
-  if (n == "m" || n == "metre" || n == "meter" || n == "metres" || n == "meters") {
-    return LengthUnit::kMetre;
-  }
-  if (n == "ft" || n == "foot" || n == "feet" || n == "intl_ft") return LengthUnit::kFoot;
-  if (n == "usft" || n == "us_ft" || n == "survey_ft" || n == "us_survey_foot" ||
-      n == "us_survey_feet" || n == "sft") {
-    return LengthUnit::kUsSurveyFoot;
-  }
-  return std::nullopt;
+  return length_unit_names().from_name(normalise_name(name));
 }
 
 const char* length_unit_name(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::kUnknown:
-      return "units";
-    case LengthUnit::kMillimetre:
-      return "mm";
-    case LengthUnit::kCentimetre:
-      return "cm";
-    case LengthUnit::kMetre:
-      return "m";
-    case LengthUnit::kFoot:
-      return "ft";
-    case LengthUnit::kUsSurveyFoot:
-      return "usft";
-  }
-  return "m";
+  return unit == LengthUnit::kUnknown ? "units" : length_unit_names().name(unit);
 }
 
 double metres_per(LengthUnit unit) {

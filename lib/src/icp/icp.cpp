@@ -55,22 +55,23 @@ void validate(const IcpOptions& options) {
 
 }  // namespace
 
-const char* icp_status_name(IcpStatus status) {
-  switch (status) {
-    case IcpStatus::kConverged:
-      return "converged";
-    case IcpStatus::kMaxIterations:
-      return "max_iterations";
-    case IcpStatus::kSolveFailed:
-      return "solve_failed";
-    case IcpStatus::kTooFewCorrespondences:
-      return "too_few_correspondences";
-    case IcpStatus::kEmptyTarget:
-      return "empty_target";
-    case IcpStatus::kNonFiniteInput:
-      return "non_finite_input";
-  }
-  return "unknown";
+namespace {
+
+constexpr NameEntry<IcpStatus> kIcpStatusNames[] = {
+    {IcpStatus::kConverged, "converged"},
+    {IcpStatus::kMaxIterations, "max_iterations"},
+    {IcpStatus::kSolveFailed, "solve_failed"},
+    {IcpStatus::kTooFewCorrespondences, "too_few_correspondences"},
+    {IcpStatus::kEmptyTarget, "empty_target"},
+    {IcpStatus::kNonFiniteInput, "non_finite_input"},
+};
+
+}  // namespace
+
+EnumNames<IcpStatus> icp_status_names() { return names(kIcpStatusNames); }
+const char* icp_status_name(IcpStatus status) { return icp_status_names().name(status); }
+std::optional<IcpStatus> icp_status_from_name(std::string_view name) {
+  return icp_status_names().from_name(name);
 }
 
 struct IcpTarget::Impl {

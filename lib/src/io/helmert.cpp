@@ -23,8 +23,21 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& r) {
 
 }  // namespace
 
+namespace {
+
+constexpr NameEntry<HelmertConvention> kHelmertConventionNames[] = {
+    {HelmertConvention::kPositionVector, "position_vector"},
+    {HelmertConvention::kCoordinateFrame, "coordinate_frame"},
+};
+
+}  // namespace
+
+EnumNames<HelmertConvention> helmert_convention_names() { return names(kHelmertConventionNames); }
 const char* helmert_convention_name(HelmertConvention convention) {
-  return convention == HelmertConvention::kPositionVector ? "position_vector" : "coordinate_frame";
+  return helmert_convention_names().name(convention);
+}
+std::optional<HelmertConvention> helmert_convention_from_name(std::string_view name) {
+  return helmert_convention_names().from_name(name);
 }
 
 Eigen::Matrix3d helmert_rotation_exact(double rx, double ry, double rz,

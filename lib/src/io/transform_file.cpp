@@ -125,7 +125,7 @@ Eigen::Matrix3d get_matrix(const json& j, const std::string& name, const std::st
 // The semantic checks shared by writer and reader.
 void validate(const TransformFile& f, const std::string& name) {
   if (f.fit_origin && !f.fit_origin->allFinite()) fail(name, "fit_origin", "number is not finite");
-  if (f.kind == TransformKind::kAffine) {
+  if (f.type == TransformType::kAffine) {
     if (!f.affine.linear.allFinite()) fail(name, "linear", "number is not finite");
     if (!f.affine.translation.allFinite()) fail(name, "translation", "number is not finite");
     if (f.reflection) fail(name, "reflection", "only allowed for similarity or rigid");
@@ -135,7 +135,7 @@ void validate(const TransformFile& f, const std::string& name) {
     if (!s.rotation.allFinite()) fail(name, "rotation", "number is not finite");
     if (!s.translation.allFinite()) fail(name, "translation", "number is not finite");
     if (!(s.scale > 0.0)) fail(name, "scale", "must be > 0, got " + number(s.scale));
-    if (f.kind == TransformKind::kRigid && s.scale != 1.0) {
+    if (f.type == TransformType::kRigid && s.scale != 1.0) {
       fail(name, "scale", "a rigid transform has scale 1, got " + number(s.scale));
     }
     const double deviation =
@@ -244,31 +244,19 @@ std::optional<DuplicateKey> find_duplicate_key(std::string_view text) {
 
 }  // namespace
 
-const char* transform_kind_name(TransformKind kind) {
-  switch (kind) {
-    case TransformKind::kSimilarity:
-      return "similarity";
-    case TransformKind::kRigid:
-      return "rigid";
-    case TransformKind::kAffine:
-      return "affine";
-  }
-  return "unknown";
-}
-
 AffineTransform TransformFile::fit_from_source() const {
-  AffineTransform map = kind == TransformKind::kAffine ? affine : AffineTransform(similarity);
+  AffineTransform map = type == TransformType::kAffine ? affine : AffineTransform(similarity);
   if (fit_origin) map.translation += *fit_origin;
   return map;
 }
 
 std::string transform_file_to_json(const TransformFile& f) {
   validate(f, "transform_file_to_json");
-  const bool affine = f.kind == TransformKind::kAffine;
+  const bool affine = f.type == TransformType::kAffine;
   std::ostringstream o;
   o << "{\n";
   o << "  \"georient_transform\": " << kTransformFileVersion << ",\n";
-  o << "  \"kind\": " << quoted(transform_kind_name(f.kind)) << ",\n";
+  o << "  \"kind\": " << quoted(transform_type_name(f.type)) << ",\n";
   o << "  \"convention\": " << quoted(affine ? kAffineConvention : kSimilarityConvention) << ",\n";
   if (affine) {
     o << "  \"linear\": " << matrix_text(f.affine.linear) << ",\n";
@@ -344,16 +332,12 @@ TransformFile parse_transform_file(std::string_view text, const std::string& nam
 
   TransformFile f;
   const std::string kind = get_string(root, name, "kind", true);
-  if (kind == "similarity") {
-    f.kind = TransformKind::kSimilarity;
-  } else if (kind == "rigid") {
-    f.kind = TransformKind::kRigid;
-  } else if (kind == "affine") {
-    f.kind = TransformKind::kAffine;
+  if (const auto type = transform_type_from_name(kind)) {
+    f.type = *type;
   } else {
     fail(name, "kind", "unknown kind " + quoted(kind) + " (expected similarity, rigid or affine)");
   }
-  const bool affine = f.kind == TransformKind::kAffine;
+  const bool affine = f.type == TransformType::kAffine;
   const std::string convention = get_string(root, name, "convention", true);
   const char* expected = affine ? kAffineConvention : kSimilarityConvention;
   if (convention != expected) {
@@ -368,7 +352,7 @@ TransformFile parse_transform_file(std::string_view text, const std::string& nam
         AffineTransform(get_matrix(require(root, name, "linear"), name, "linear"), translation);
   } else {
     double scale = 1.0;
-    if (f.kind == TransformKind::kSimilarity || root.contains("scale")) {
+    if (f.type == TransformType::kSimilarity || root.contains("scale")) {
       scale = get_number(require(root, name, "scale"), name, "scale");
     }
     f.similarity = SimilarityTransform(

@@ -96,30 +96,6 @@ double bisect_increasing(F f, double target, double lo, double hi) {
 
 }  // namespace
 
-const char* transform_model_name(TransformModel model) {
-  switch (model) {
-    case TransformModel::kRigid:
-      return "rigid";
-    case TransformModel::kSimilarity:
-      return "similarity";
-    case TransformModel::kAffine:
-      return "affine";
-  }
-  return "unknown";
-}
-
-int parameter_count(TransformModel model) {
-  switch (model) {
-    case TransformModel::kRigid:
-      return 6;
-    case TransformModel::kSimilarity:
-      return 7;
-    case TransformModel::kAffine:
-      return 12;
-  }
-  return 0;
-}
-
 void Observations::validate() const {
   const Eigen::Index n = source.cols();
   if (target.cols() != n) {
@@ -225,13 +201,13 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     throw Error("StatisticsOptions: significance levels must be in (0, 1)");
   }
   AdjustmentStatistics st;
-  st.model = transform.model;
-  st.num_parameters = parameter_count(transform.model);
+  st.type = transform.type;
+  st.num_parameters = parameter_count(transform.type);
   st.global_alpha = options.global_alpha;
   st.blunder_test = options.blunder_test;
   st.blunder_alpha = options.blunder_alpha;
   const int u = st.num_parameters;
-  const bool affine = transform.model == TransformModel::kAffine;
+  const bool affine = transform.type == TransformType::kAffine;
   const Eigen::Matrix3d linear = affine ? transform.affine.linear : transform.similarity.linear();
   const Eigen::Vector3d t =
       affine ? transform.affine.translation : transform.similarity.translation;
@@ -251,7 +227,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     st.parameter_names = {"omega_x", "omega_y", "omega_z"};
   }
   st.parameter_names.insert(st.parameter_names.end(), {"T0_x", "T0_y", "T0_z"});
-  if (transform.model == TransformModel::kSimilarity) st.parameter_names.emplace_back("log_scale");
+  if (transform.type == TransformType::kSimilarity) st.parameter_names.emplace_back("log_scale");
 
   const Eigen::Index n_all = obs.size();
   st.points.resize(n_all);

@@ -16,6 +16,12 @@
 namespace georient {
 namespace {
 
+constexpr NameEntry<LossType> kLossTypeNames[] = {
+    {LossType::kSquared, "squared"},
+    {LossType::kHuber, "huber"},
+    {LossType::kCauchy, "cauchy"},
+};
+
 // Whitens e by the Cholesky factor of the 3x3 covariance c (c = L L^T): returns L^-1 e, so that
 // |L^-1 e|^2 = e^T c^-1 e. Written out for a templated scalar so that automatic differentiation
 // carries the derivative of c (which depends on s and R in the errors-in-variables cost).
@@ -208,11 +214,11 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     throw Error("RefineOptions: the robust loss scale must be positive (metres)");
   }
   RefineResult result;
-  result.transform.model = options.model;
+  result.transform.type = options.type;
   const Eigen::Index n = obs.size();
   result.residuals = Eigen::Matrix3Xd::Zero(3, n);
 
-  const bool affine = options.model == TransformModel::kAffine;
+  const bool affine = options.type == TransformType::kAffine;
   const int min_points = affine ? 4 : 3;
   Eigen::Index num_used = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -306,7 +312,7 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
   if (!affine) {
     problem.SetManifold(quaternion, new ceres::EigenQuaternionManifold);
     // The rigid model holds the scale at the start's value (1 for every kFixed closed form).
-    if (options.model == TransformModel::kRigid) problem.SetParameterBlockConstant(&log_scale);
+    if (options.type == TransformType::kRigid) problem.SetParameterBlockConstant(&log_scale);
   }
 
   const Evaluation initial = evaluate(problem);
@@ -362,7 +368,7 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     result.residuals.col(i) = (obs.target.col(i) - q0) - a * (obs.source.col(i) - p0) - d;
   }
   result.usable = true;
-  result.reason = std::string("refined (") + transform_model_name(options.model) +
+  result.reason = std::string("refined (") + transform_type_name(options.type) +
                   (result.reflection ? ", within reflections det R = -1" : "") +
                   (eiv ? ", errors in variables" : "") + "): " + cert.termination;
   if (options.compute_statistics) {
@@ -373,9 +379,10 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
 
 }  // namespace
 
-TransformModel model_for(Method method, ScaleMode scale) {
-  if (method_group(method) == Group::kGL3) return TransformModel::kAffine;
-  return scale == ScaleMode::kFixed ? TransformModel::kRigid : TransformModel::kSimilarity;
+EnumNames<LossType> loss_type_names() { return names(kLossTypeNames); }
+const char* loss_type_name(LossType type) { return loss_type_names().name(type); }
+std::optional<LossType> loss_type_from_name(std::string_view name) {
+  return loss_type_names().from_name(name);
 }
 
 RefineResult refine(const Observations& observations, const Estimate& start,
@@ -384,7 +391,7 @@ RefineResult refine(const Observations& observations, const Estimate& start,
     throw Error(std::string("refine: the start estimate is not usable (") +
                 status_name(start.status) + ": " + start.reason + ")");
   }
-  if (options.model == TransformModel::kAffine || method_group(start.method) == Group::kGL3) {
+  if (options.type == TransformType::kAffine || method_group(start.method) == Group::kGL3) {
     // An affine start for a rigid/similarity model is projected inside refine_impl (SVD,
     // |det|^1/3).
     return refine_impl(observations, start.affine.linear, start.affine.translation, options);
@@ -400,8 +407,8 @@ RefineResult refine(const Observations& observations, const SimilarityTransform&
 
 RefineResult refine(const Observations& observations, const AffineTransform& start,
                     const RefineOptions& options) {
-  if (options.model != TransformModel::kAffine) {
-    throw Error("refine: an AffineTransform start needs options.model == kAffine");
+  if (options.type != TransformType::kAffine) {
+    throw Error("refine: an AffineTransform start needs options.type == kAffine");
   }
   return refine_impl(observations, start.linear, start.translation, options);
 }

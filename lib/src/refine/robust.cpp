@@ -186,7 +186,7 @@ SnoopResult snoop(const Observations& obs, const SnoopOptions& options) {
   for (Eigen::Index i : used_indices(obs)) result.kept[i] = true;
   RefineOptions refine_options = options.refine;
   refine_options.compute_statistics = true;
-  const int u = parameter_count(refine_options.model);
+  const int u = parameter_count(refine_options.type);
   const int min_points = std::max(minimum_points(options.method), (u + 2) / 3);
   if (!(options.max_removed_fraction >= 0.0 && options.max_removed_fraction <= 1.0) ||
       options.min_redundancy < 1) {

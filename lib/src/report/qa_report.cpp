@@ -110,7 +110,9 @@ std::string length_label(double metres, LengthUnit unit = LengthUnit::kMetre) {
 /// A factor for display: "500", "1500", "0.25".
 std::string factor_label(double f) { return fmt::format("{:g}", f); }
 
-bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
+bool orthogonal_kind(const SolveReport& r) {
+  return r.request.transform_type != TransformType::kAffine;
+}
 
 const char* use_words(const PointResidual& p) {
   return p.check ? "check" : p.rejected ? "control, rejected: not in the fit" : "control";
@@ -810,8 +812,8 @@ std::string job_section(const SolveReport& r) {
                                        "in the control file's units")
                          : std::string(unit_name(r))});
   std::string method =
-      fmt::format("{} ({} transform", method_name(r.method), transform_kind_name(q.kind));
-  if (q.kind == TransformKind::kSimilarity)
+      fmt::format("{} ({} transform", method_name(r.method), transform_type_name(q.transform_type));
+  if (q.transform_type == TransformType::kSimilarity)
     method += fmt::format(", {} scale", scale_mode_name(q.scale_mode));
   method += ")";
   if (r.refinement) method += "; final transform: " + final_origin(r);
@@ -887,7 +889,7 @@ std::string transform_table(const SolveReport& r, const SimilarityTransform& t,
             ? "<td class=\"n\" colspan=\"2\">" +
                   fmt::format("s &#8722; 1 = {:.3f} ppm", (t.scale - 1.0) * 1e6) + "</td>"
             : std::string()) +
-       (st && r.request.kind == TransformKind::kSimilarity
+       (st && r.request.transform_type == TransformType::kSimilarity
             ? fmt::format("<td class=\"n\">&#177; {:.3f} ppm</td>", st->scale_sd_ppm)
             : std::string()) +
        "</tr>\n";
@@ -941,7 +943,7 @@ std::string parameters_section(const SolveReport& r) {
        (orthogonal_kind(r) ? "fit = s &#183; R &#183; model + t" : "fit = A &#183; model + t") +
        " in the fit frame <code>" + esc(to_string(r.fit_frame)) + "</code>, from " +
        esc(final_origin(r)) + ".</p>\n";
-  s += transform_table(r, r.final_similarity(), r.fit_from_model(), st);
+  s += transform_table(r, r.final_similarity(), r.fit_from_source(), st);
   if (st) {
     s += "<p class=\"note\">&#177;: a-posteriori standard deviations (1 &#963;) of the "
          "least-squares adjustment" +

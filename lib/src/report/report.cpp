@@ -36,7 +36,9 @@ std::string wrap_text(const std::string& text, const std::string& indent) {
   return out;
 }
 
-bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
+bool orthogonal_kind(const SolveReport& r) {
+  return r.request.transform_type != TransformType::kAffine;
+}
 
 // The PROJ step, when the fit is in ECEF and the rotation proper (PROJ has no reflections).
 std::optional<std::string> proj_step(const SolveReport& r, const SimilarityTransform& t,
@@ -64,18 +66,6 @@ void summary_lines(std::string& out, const char* label, const ResidualSummary& s
 
 const char* use_name(const PointResidual& p) {
   return p.check ? "check" : (p.rejected ? "rejected" : "control");
-}
-
-const char* loss_name(LossType t) {
-  switch (t) {
-    case LossType::kSquared:
-      return "squared";
-    case LossType::kHuber:
-      return "huber";
-    case LossType::kCauchy:
-      return "cauchy";
-  }
-  return "squared";
 }
 
 void certificate_text(std::string& out, const char* title, const OptimalityCertificate& c) {
@@ -122,7 +112,7 @@ void adjustment_text(std::string& out, const SolveReport& r) {
   }
   out += fmt::format(
       "\nFinal adjustment ({} model, {} loss{}, {} points, {})\n",
-      transform_model_name(f.transform.model), loss_name(a.loss.type),
+      transform_type_name(f.transform.type), loss_type_name(a.loss.type),
       a.loss.type == LossType::kSquared ? std::string()
                                         : fmt::format(" {:.3g} {}", a.loss.scale_m, u),
       r.fitted_count(),
@@ -138,13 +128,13 @@ void adjustment_text(std::string& out, const SolveReport& r) {
     out += fmt::format(
         "  n {} points, u {} parameters, redundancy {}; sigma0 {:.4f} (sigma0^2 {:.4f})\n",
         st.num_points, st.num_parameters, st.redundancy, st.sigma0, st.variance_factor);
-    if (f.transform.model != TransformModel::kAffine) {
+    if (f.transform.type != TransformType::kAffine) {
       out += fmt::format(
           "  precision (a posteriori): translation at the model centroid {:.4f} {:.4f} {:.4f} {};\n"
           "    rotation about x y z {:.2f} {:.2f} {:.2f} arc-seconds",
           st.translation_sd_m(0), st.translation_sd_m(1), st.translation_sd_m(2), u,
           st.rotation_sd_arcsec(0), st.rotation_sd_arcsec(1), st.rotation_sd_arcsec(2));
-      out += f.transform.model == TransformModel::kSimilarity
+      out += f.transform.type == TransformType::kSimilarity
                  ? fmt::format("; scale {:.2f} ppm\n", st.scale_sd_ppm)
                  : std::string("\n");
     }
@@ -215,12 +205,12 @@ nlohmann::json adjustment_json(const SolveReport& r) {
   const RefineResult& f = *r.refinement;
   const AdjustmentRequest& a = r.request.adjustment;
   json j;
-  j["model"] = transform_model_name(f.transform.model);
-  j["loss"] = {{"type", loss_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
+  j["model"] = transform_type_name(f.transform.type);
+  j["loss"] = {{"type", loss_type_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
   j["apriori_sigmas"] = r.apriori_sigmas;
   j["num_points"] = r.fitted_count();
   j["certificate"] = to_json(f.certificate);
-  if (f.transform.model == TransformModel::kAffine) {
+  if (f.transform.type == TransformType::kAffine) {
     j["linear"] = to_json(f.transform.affine.linear);
     j["translation"] = to_json(f.transform.affine.translation);
   } else {
@@ -330,7 +320,7 @@ std::string final_origin(const SolveReport& r) {
       r.snooping ? "data snooping, then a least-squares adjustment"
       : r.ransac ? "RANSAC, then a least-squares adjustment"
       : r.request.adjustment.loss.type != LossType::kSquared
-          ? fmt::format("robust ({}) adjustment", loss_name(r.request.adjustment.loss.type))
+          ? fmt::format("robust ({}) adjustment", loss_type_name(r.request.adjustment.loss.type))
           : "least-squares adjustment";
   return fmt::format("{} on {} points", how, r.fitted_count());
 }
@@ -355,8 +345,8 @@ std::string text_head(const SolveReport& r) {
                    "usft); lengths below are in control-file units\n")
              : fmt::format("  units    {}\n", unit_name(r));
   out += fmt::format("  method   {} ({} transform{}){}\n", method_name(r.method),
-                     transform_kind_name(q.kind),
-                     q.kind == TransformKind::kSimilarity
+                     transform_type_name(q.transform_type),
+                     q.transform_type == TransformType::kSimilarity
                          ? std::string(", ") + scale_mode_name(q.scale_mode) + " scale"
                          : std::string(),
                      r.refinement ? "; final transform: " + final_origin(r) : std::string());
@@ -402,7 +392,7 @@ void write_text_report(std::ostream& os, const SolveReport& r) {
         "\nTransform  {}   (final: {}; used for the residuals and the transform "
         "file)\n",
         orthogonal_kind(r) ? "fit = s * R * model + t" : "fit = A * model + t", final_origin(r));
-    transform_text(out, r, r.final_similarity(), r.fit_from_model(), true);
+    transform_text(out, r, r.final_similarity(), r.fit_from_source(), true);
     if (r.refinement) {
       out += fmt::format("\nInitial estimate  closed form {} on {}, {} weights\n",
                          method_name(r.method), initial_point_set(r),
@@ -555,9 +545,10 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   j["control"] = {{"path", q.control_path}, {"frame", to_string(q.control_frame)}};
   j["fit_frame"] = to_string(r.fit_frame);
   j["unit"] = unit_name(r);
-  j["kind"] = transform_kind_name(q.kind);
+  j["kind"] = transform_type_name(q.transform_type);
   j["method"] = method_name(r.method);
-  j["scale_mode"] = q.kind == TransformKind::kSimilarity ? scale_mode_name(q.scale_mode) : "fixed";
+  j["scale_mode"] =
+      q.transform_type == TransformType::kSimilarity ? scale_mode_name(q.scale_mode) : "fixed";
   j["weighting"] = weighting_name(r);
   j["status"] = status_name(r.estimate.status);
   j["usable"] = r.ok();
@@ -569,7 +560,7 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   j["check_ids"] = q.check_ids;
   j["diagnostics"] = diagnostics_json(r.diagnostics());
   if (r.ok()) {
-    json t = transform_json(r, r.final_similarity(), r.fit_from_model());
+    json t = transform_json(r, r.final_similarity(), r.fit_from_source());
     t["estimated_by"] = r.refinement ? "adjustment" : "closed_form";
     j["transform"] = t;
     if (r.refinement) {

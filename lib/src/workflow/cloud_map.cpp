@@ -26,7 +26,7 @@ CloudMap::CloudMap(const TransformFile& transform, const Frame& output_frame)
       fit_from_source_(transform.fit_from_source()),
       normal_map_(fit_from_source_.linear.inverse().transpose()),
       same_frame_(fit_ == output_frame) {
-  if (transform.kind != TransformKind::kAffine) rotation_ = transform.similarity.rotation;
+  if (transform.type != TransformType::kAffine) rotation_ = transform.similarity.rotation;
   if (!same_frame_ && (fit_.kind == FrameKind::kEnu || fit_.kind == FrameKind::kEcef)) {
     // Their Jacobian is the same at every point (a rotation): J_fit^-T A^-T once.
     fit_normal_ = ecef_jacobian(fit_, Eigen::Vector3d::Zero()).inverse().transpose() * normal_map_;

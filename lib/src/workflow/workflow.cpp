@@ -58,33 +58,11 @@ std::string utc_now() {
   return buf;
 }
 
-Method default_method(TransformKind kind) {
-  return kind == TransformKind::kAffine ? Method::kAffine : Method::kArunSvd;
+Method default_method(TransformType kind) {
+  return kind == TransformType::kAffine ? Method::kAffine : Method::kArunSvd;
 }
 
 }  // namespace
-
-const char* fit_frame_choice_name(FitFrameChoice choice) {
-  switch (choice) {
-    case FitFrameChoice::kAuto:
-      return "auto";
-    case FitFrameChoice::kEnu:
-      return "enu";
-    case FitFrameChoice::kEcef:
-      return "ecef";
-    case FitFrameChoice::kControl:
-      return "control";
-  }
-  return "auto";
-}
-
-std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name) {
-  for (FitFrameChoice c : {FitFrameChoice::kAuto, FitFrameChoice::kEnu, FitFrameChoice::kEcef,
-                           FitFrameChoice::kControl}) {
-    if (name == fit_frame_choice_name(c)) return c;
-  }
-  return std::nullopt;
-}
 
 int SolveReport::fitted_count() const {
   return static_cast<int>(std::count_if(points.begin(), points.end(), [](const PointResidual& p) {
@@ -149,18 +127,6 @@ bool all_present(const std::vector<std::optional<Eigen::Matrix3d>>& covariances)
                                              [](const auto& c) { return c.has_value(); });
 }
 
-TransformModel model_of(TransformKind kind) {
-  switch (kind) {
-    case TransformKind::kRigid:
-      return TransformModel::kRigid;
-    case TransformKind::kSimilarity:
-      return TransformModel::kSimilarity;
-    case TransformKind::kAffine:
-      return TransformModel::kAffine;
-  }
-  return TransformModel::kSimilarity;
-}
-
 // Beyond the closed form: the observations with their covariances in the fit frame, then RANSAC,
 // snooping or a plain refinement, and leave-one-out. Fills report.refinement & co and marks the
 // control points that RANSAC or snooping rejected.
@@ -215,7 +181,7 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   }
 
   RefineOptions refine_options;
-  refine_options.model = model_of(req.kind);
+  refine_options.type = req.transform_type;
   refine_options.loss = a.loss;
   refine_options.statistics.blunder_alpha = a.blunder_alpha;
   auto mark_rejected = [&](const std::vector<bool>& kept) {
@@ -283,11 +249,13 @@ SolveReport run_solve(const SolveRequest& req) {
                 ": the control frame '" + to_string(req.control_frame) +
                 "' is Earth-tied, in metres");
   }
-  if (req.kind == TransformKind::kAffine && req.method && *req.method != Method::kAffine) {
+  if (req.transform_type == TransformType::kAffine && req.method &&
+      *req.method != Method::kAffine) {
     throw Error(std::string("--kind affine needs --method affine, not ") +
                 method_name(*req.method));
   }
-  if (req.kind != TransformKind::kAffine && req.method && *req.method == Method::kAffine) {
+  if (req.transform_type != TransformType::kAffine && req.method &&
+      *req.method == Method::kAffine) {
     throw Error(std::string("--method affine gives an affine transform: use --kind affine"));
   }
   // The files are read, paired and their check ids validated here; their records are freed
@@ -315,7 +283,7 @@ SolveReport run_solve(const SolveRequest& req) {
 
   SolveReport report;
   report.request = req;
-  report.method = req.method.value_or(default_method(req.kind));
+  report.method = req.method.value_or(default_method(req.transform_type));
   report.created_utc = utc_now();
   report.control_sigmas = all_present(matched.target_covariance);
   report.model_sigmas = all_present(matched.source_covariance);
@@ -386,7 +354,8 @@ SolveReport run_solve(const SolveRequest& req) {
   }
 
   SolveOptions options = req.solve_options;
-  options.scale = req.kind == TransformKind::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
+  options.scale =
+      req.transform_type == TransformType::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
   report.estimate = solve(report.method, source, target, weights, options);
   if (!report.estimate.ok()) return report;
   if (req.adjustment.snoop && req.adjustment.ransac_threshold_m) {
@@ -406,7 +375,7 @@ SolveReport run_solve(const SolveRequest& req) {
     plain.target = target;
     plain.weights = weights;
     RefineOptions certify_options;
-    certify_options.model = model_of(req.kind);
+    certify_options.type = req.transform_type;
     certify_options.compute_statistics = false;
     const RefineResult c = refine(plain, report.estimate, certify_options);
     if (c.usable) report.certificate = c.certificate;
@@ -419,7 +388,7 @@ SolveReport run_solve(const SolveRequest& req) {
   matched.source_covariance = {};
   matched.target_covariance = {};
 
-  const AffineTransform f = report.fit_from_model();
+  const AffineTransform f = report.fit_from_source();
   const AdjustmentStatistics* stats =
       report.refinement && report.refinement->statistics && report.refinement->statistics->usable
           ? &*report.refinement->statistics
@@ -493,9 +462,9 @@ SolveReport run_solve(const SolveRequest& req) {
 TransformFile make_transform_file(const SolveReport& report) {
   if (!report.ok()) throw Error("no transform to write: the solve did not succeed");
   TransformFile t;
-  t.kind = report.request.kind;
-  if (t.kind == TransformKind::kAffine) {
-    t.affine = report.fit_from_model();
+  t.type = report.request.transform_type;
+  if (t.type == TransformType::kAffine) {
+    t.affine = report.fit_from_source();
   } else {
     t.similarity = report.final_similarity();
     t.reflection = t.similarity.rotation.determinant() < 0.0;
