@@ -52,7 +52,8 @@ georient_module(georient_geodesy SOURCES src/geodesy/geodesy.cpp src/geodesy/coo
 
 # Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
 georient_module(georient_refine
-  SOURCES src/refine/adjustment_statistics.cpp src/refine/refine.cpp src/refine/robust.cpp
+  SOURCES src/refine/observations.cpp src/refine/adjustment_statistics.cpp src/refine/refine.cpp
+    src/refine/robust.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS Ceres::ceres)
 
 # The jobs behind the command line: solve, apply (clouds, coordinate files streamed).

@@ -50,43 +50,10 @@
 #include <string>
 #include <vector>
 
+#include "georient/observations.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
-
-/// Corresponding points with their a-priori precision. Points are columns; the vectors of
-/// covariances are either empty or hold one matrix per point.
-struct Observations {
-  Eigen::Matrix3Xd source;  ///< model points p_i (any frame, any magnitude)
-  Eigen::Matrix3Xd target;  ///< control points q_i (metres)
-  /// Scalar weights w_i in 1/m^2; empty means 1 for every point. Without target covariances
-  /// w_i = 1 / sigma_i^2 (isotropic). With them, C_i = Sigma_target_i / w_i (so 1 keeps the
-  /// covariance). A zero weight excludes the point (its residual is still reported).
-  Eigen::VectorXd weights;
-  /// Full 3x3 a-priori covariance of each control point in m^2 (symmetric positive definite).
-  std::vector<Eigen::Matrix3d> target_covariances;
-  /// Optional 3x3 covariance of each model point, in source units^2 (positive semi-definite; zero
-  /// means an error-free model point). Makes the adjustment errors-in-variables.
-  std::vector<Eigen::Matrix3d> source_covariances;
-
-  Eigen::Index size() const { return source.cols(); }
-  /// Throws Error on mismatched sizes, negative weights or non-symmetric covariances.
-  void validate() const;
-  /// True when point i takes part (no weights given, or w_i > 0).
-  bool used(Eigen::Index i) const;
-  /// The a-priori covariance of target_i - s R source_i - t for the linear part `linear` (sR or A):
-  /// Sigma_target_i + linear Sigma_source_i linear^T.
-  Eigen::Matrix3d residual_covariance(Eigen::Index i, const Eigen::Matrix3d& linear) const;
-  /// Weights of the reference points p0, q0: 3 w_i / tr(Sigma_target_i) (= w_i without
-  /// covariances), 0 for an unused point.
-  Eigen::VectorXd reference_weights() const;
-  /// The observations with only the points whose mask entry is true.
-  Observations subset(const std::vector<bool>& mask) const;
-};
-
-/// Weighted centroid sum w_i x_i / sum w_i, summed as offsets from the first point with w_i > 0
-/// (no loss for coordinates of any magnitude). Zero when no weight is positive.
-Eigen::Vector3d weighted_centroid(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& weights);
 
 /// A transform in the form any transform type can use: the affine map target = linear * source +
 /// t, and the similarity parts when the type is rigid or similarity.

@@ -53,6 +53,7 @@
 #include "georient/adjustment_statistics.hpp"
 #include "georient/closed_form.hpp"
 #include "georient/names.hpp"
+#include "georient/observations.hpp"
 
 namespace georient {
 

@@ -33,6 +33,7 @@
 
 #include "georient/adjustment_statistics.hpp"
 #include "georient/closed_form.hpp"
+#include "georient/observations.hpp"
 #include "georient/refine.hpp"
 
 namespace georient {
