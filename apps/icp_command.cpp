@@ -68,9 +68,10 @@ int run(const IcpArgs& a) {
       "  status   {}: {}\n  iterations {} (limit {}), RMS {:.6g} -> {:.6g} over {} pairs\n"
       "  overlap  {:.4g} % of the source points paired\n",
       a.source, source.cols(), a.target, target.cols(), method_name(options.method),
-      icp_status_name(r.status), r.reason, r.iterations, options.max_iterations, r.initial_rms,
+      icp_status_name(r.status), r.message(), r.iterations, options.max_iterations, r.initial_rms,
       r.rms, r.num_correspondences, 100.0 * overlap);
-  if (!r.ok()) {
+  // Not converged: a transform only after max_iterations solves (written on request below).
+  if (!r.ok() && r.status != IcpStatus::kMaxIterations) {
     std::cerr << "georient icp: ERROR: " << icp_status_name(r.status) << ": " << r.reason
               << (a.transform_out.empty() ? "" : "; no transform file written") << '\n';
     return kExitUndetermined;
@@ -83,7 +84,7 @@ int run(const IcpArgs& a) {
   }
   // A transform from an iteration that did not converge is not a result: it is written only when
   // asked for explicitly, and the exit code says 3 either way.
-  const bool converged = r.status == IcpStatus::kConverged;
+  const bool converged = r.ok();
   const bool write = !a.transform_out.empty() && (converged || a.write_unconverged);
   if (write) {
     TransformFile t;

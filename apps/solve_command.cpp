@@ -270,10 +270,7 @@ int run(const SolveArgs& a) {
     std::cerr << "georient solve: warning: " << w << '\n';
   }
   if (!report.ok()) {
-    std::cerr << "georient solve: ERROR: the data cannot determine the transform: "
-              << (report.estimate.ok() ? report.adjustment_error
-                                       : std::string(status_name(report.estimate.status)) + ": " +
-                                             report.estimate.reason)
+    std::cerr << "georient solve: ERROR: the data cannot determine the transform: " << report.reason
               << (a.transform_out.empty() ? "" : "; no transform file written") << '\n';
     return kExitUndetermined;
   }

@@ -151,7 +151,9 @@ int main(int argc, char** argv) {
             const IcpResult result = target.align(cloud, options);
             iterations[k] += result.iterations;
             if (result.status == IcpStatus::kMaxIterations) ++max_stops[k];
-            if (!result.ok() || !result.similarity) {
+            // A max-iterations stop still holds solves: judged by its accuracy, as converged ones.
+            if ((!result.ok() && result.status != IcpStatus::kMaxIterations) ||
+                !result.similarity) {
               ++failures[k];
               continue;
             }

@@ -126,7 +126,7 @@ TEST(Precision, IsotropicKnownAnswers) {
   sc.obs.weights = Eigen::VectorXd::Constant(16, 1.0 / (sigma * sigma));
   const AdjustmentStatistics st =
       compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
-  ASSERT_TRUE(st.usable) << st.reason;
+  ASSERT_TRUE(st.ok()) << st.reason;
   EXPECT_EQ(st.redundancy, 3 * 16 - 7);
   for (int k = 3; k < 6; ++k) EXPECT_NEAR(st.parameter_sd_a_priori[k], sigma / 4.0, 1e-15);
   const Eigen::Vector3d p0 = sc.obs.source.rowwise().mean();
@@ -154,7 +154,7 @@ TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
     SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     const int u = parameter_count(model);
     const Eigen::Vector3d p0 = st.source_reference;
     auto model_points = [&](const Eigen::VectorXd& x) {
@@ -202,7 +202,7 @@ TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
     SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     double sum = 0.0;
     for (const PointStatistics& p : st.points) {
       EXPECT_GE(p.redundancy_number, -1e-12);
@@ -220,7 +220,7 @@ TEST(Precision, NotDeterminedIsAResultNotAnError) {
   Scene sc = make_scene(rng, 2);
   AdjustmentStatistics st =
       compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
-  EXPECT_FALSE(st.usable);
+  EXPECT_FALSE(st.ok());
   EXPECT_NE(st.reason.find("redundancy"), std::string::npos);
   // Collinear control: rotation about the line is not determined.
   Scene line = make_scene(rng, 6);
@@ -229,7 +229,7 @@ TEST(Precision, NotDeterminedIsAResultNotAnError) {
   }
   line.obs.target = line.truth.apply(line.obs.source);
   st = compute_adjustment_statistics(line.obs, adjusted(line.truth, TransformType::kRigid));
-  EXPECT_FALSE(st.usable);
+  EXPECT_FALSE(st.ok());
   // Caller bug: a covariance that is not positive definite.
   Scene bad = make_scene(rng, 5);
   bad.obs.target_covariances.assign(5, Eigen::Matrix3d::Zero());
@@ -279,7 +279,7 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
                                SolveOptions{ScaleMode::kUmeyama});
     ASSERT_TRUE(est.ok());
     const RefineResult res = refine(obs, est, options);
-    ASSERT_TRUE(res.usable && res.statistics && res.statistics->usable);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
     const AdjustmentStatistics& st = *res.statistics;
     const SimilarityTransform& e = res.transform.similarity;
     const Eigen::AngleAxisd da(e.rotation * sc.truth.rotation.transpose());
@@ -348,7 +348,7 @@ TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
         sc.obs, adjusted(est.similarity, TransformType::kRigid), per_component);
     const AdjustmentStatistics st3 = compute_adjustment_statistics(
         sc.obs, adjusted(est.similarity, TransformType::kRigid), per_point);
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     for (const PointStatistics& p : st.points) {
       component_rejections += (p.w.cwiseAbs().array() > st.blunder_critical).count();
     }
@@ -384,7 +384,7 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
     options.blunder_test = test;
     const AdjustmentStatistics st = compute_adjustment_statistics(
         sc.obs, adjusted(est.similarity, TransformType::kRigid), options);
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     EXPECT_EQ(st.worst_point, 13);
     EXPECT_TRUE(st.points[13].rejected);
     EXPECT_GT(st.points[13].w.cwiseAbs().maxCoeff(), 8.0);  // 10 sqrt(r_ij), r_ij ~ 0.9
@@ -397,7 +397,7 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
 // The advice follows the side on which the global test failed, and is silent when it passed.
 TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
   AdjustmentStatistics st;
-  st.usable = true;
+  st.reason.clear();  // ok()
   st.global_alpha = 0.05;
   st.chi2_lower = 10.0;
   st.chi2_upper = 30.0;
@@ -419,7 +419,7 @@ TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
   EXPECT_NE(low.find("smaller than the a-priori sigmas predict (sigma0 0.40 < 1)"),
             std::string::npos)
       << low;
-  st.usable = false;
+  st.reason = "no redundancy";  // not ok()
   EXPECT_EQ(global_test_advice(st), "");
 }
 

@@ -338,6 +338,9 @@ TEST_P(ClosedFormMethods, StatusOnlySolveChangesNothingButTheDiagnostics) {
       const std::string where = std::string(c.name) + ", n = " + std::to_string(n);
       ASSERT_EQ(a.status, b.status) << where << ": " << a.reason << " / " << b.reason;
       EXPECT_EQ(a.reason, b.reason) << where;
+      EXPECT_EQ(a.summary, b.summary) << where;
+      EXPECT_EQ(a.ok(), a.reason.empty()) << where;  // the result idiom: reason iff not ok
+      EXPECT_EQ(a.ok(), !a.summary.empty()) << where;
       EXPECT_EQ(a.affine.linear, b.affine.linear) << where;
       EXPECT_EQ(a.affine.translation, b.affine.translation) << where;
       EXPECT_EQ(a.similarity.scale, b.similarity.scale) << where;

@@ -29,6 +29,29 @@ SimilarityTransform motion(double angle, const Eigen::Vector3d& axis, const Eige
                              t);
 }
 
+// The result idiom: ok() only for a converged registration, reason empty exactly then; a
+// max-iterations stop is not ok but keeps the last iterate (one solve here).
+TEST(Icp, MaxIterationsIsNotOkButKeepsTheIterate) {
+  const Eigen::Matrix3Xd source = random_cloud(300, 7);
+  const SimilarityTransform truth =
+      motion(10.0 * kPi / 180.0, Eigen::Vector3d(0, 1, 1), Eigen::Vector3d(0.1, 0.0, -0.05));
+  IcpOptions options;
+  options.max_iterations = 1;
+  const IcpResult one = icp(source, truth.apply(source), options);
+  EXPECT_EQ(one.status, IcpStatus::kMaxIterations);
+  EXPECT_FALSE(one.ok());
+  EXPECT_NE(one.reason.find("no convergence within 1 iterations"), std::string::npos) << one.reason;
+  EXPECT_EQ(one.message(), one.reason);
+  EXPECT_TRUE(one.summary.empty());
+  EXPECT_EQ(one.iterations, 1);
+  EXPECT_LT(one.rms, one.initial_rms);  // the one solve moved the source towards the target
+  const IcpResult done = icp(source, truth.apply(source));
+  ASSERT_TRUE(done.ok()) << done.reason;
+  EXPECT_TRUE(done.reason.empty());
+  EXPECT_NE(done.summary.find("converged after"), std::string::npos) << done.summary;
+  EXPECT_FALSE(IcpResult().ok());
+}
+
 TEST(Icp, RecoversSmallMotionOfSyntheticCloud) {
   const Eigen::Matrix3Xd source = random_cloud(500, 1);
   const SimilarityTransform truth =
@@ -37,7 +60,8 @@ TEST(Icp, RecoversSmallMotionOfSyntheticCloud) {
 
   const IcpResult result = icp(source, target);
   ASSERT_EQ(result.status, IcpStatus::kConverged) << result.reason;
-  EXPECT_TRUE(result.converged);
+  EXPECT_EQ(result.status, IcpStatus::kConverged);
+  EXPECT_TRUE(result.ok() && result.reason.empty()) << result.reason;
   ASSERT_TRUE(result.similarity.has_value());
   // Once every point has found its true partner the closed form is exact to rounding.
   EXPECT_LT(rotation_angle_between(result.similarity->rotation, truth.rotation), 1e-12);

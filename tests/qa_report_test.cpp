@@ -700,7 +700,7 @@ TEST(QaReport, AdjustmentResultsAppearWhenPresent) {
   q.adjustment.snoop = true;
   q.adjustment.refine = true;
   const SolveReport r = run_solve(q);
-  ASSERT_TRUE(r.ok()) << r.adjustment_error;
+  ASSERT_TRUE(r.ok()) << r.reason;
   ASSERT_TRUE(r.refinement.has_value());
   ASSERT_TRUE(r.refinement->statistics.has_value());
   const AdjustmentStatistics& st = *r.refinement->statistics;
@@ -796,7 +796,7 @@ TEST(QaReport, TheTransformShownFirstIsTheFinalOneInEveryRendering) {
   for (const Variant& v : adjusted_variants()) {
     SCOPED_TRACE(v.name);
     const SolveReport r = adjusted_report(v);
-    ASSERT_TRUE(r.ok()) << r.adjustment_error;
+    ASSERT_TRUE(r.ok()) << r.reason;
     ASSERT_TRUE(r.refinement.has_value());
     const SimilarityTransform fin = r.final_similarity();
     const SimilarityTransform& cf = r.estimate.similarity;
@@ -869,7 +869,7 @@ TEST(QaReport, EveryLineDescribesTheFinalAdjustment) {
   for (const Variant& v : adjusted_variants()) {
     SCOPED_TRACE(v.name);
     const SolveReport r = adjusted_report(v);
-    ASSERT_TRUE(r.ok()) << r.adjustment_error;
+    ASSERT_TRUE(r.ok()) << r.reason;
     const int fitted = v.rejects ? 11 : 12;
     ASSERT_EQ(r.fitted_count(), fitted);
     const std::string text = format_text_report(r);

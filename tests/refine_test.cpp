@@ -62,7 +62,7 @@ TEST(RefineCertificate, EveryClosedFormWithIsotropicWeights) {
       options.type = transform_type(method, scale);
       options.compute_statistics = false;
       const RefineResult res = refine(obs, est, options);
-      ASSERT_TRUE(res.usable) << res.reason;
+      ASSERT_TRUE(res.ok()) << res.reason;
       const OptimalityCertificate& c = res.certificate;
       const bool optimal = !is_affine_projection(method) && scale != ScaleMode::kHornSymmetric &&
                            est.status != Status::kReflection;
@@ -113,7 +113,7 @@ TEST(RefineCertificate, ReflectionsAreTheO3OptimumNotARigidOne) {
   const Estimate rigid_start = solve(Method::kArunSvd, obs.source, obs.target);
   ASSERT_TRUE(rigid_start.ok());
   const RefineResult rigid = refine(obs, rigid_start, options);
-  ASSERT_TRUE(rigid.usable);
+  ASSERT_TRUE(rigid.ok());
   int reflections = 0;
   for (Method method : all_methods()) {
     if (method_group(method) != Group::kO3) continue;
@@ -123,7 +123,7 @@ TEST(RefineCertificate, ReflectionsAreTheO3OptimumNotARigidOne) {
     if (est.status != Status::kReflection) continue;  // an O(3) projection may stay proper
     ++reflections;
     const RefineResult res = refine(obs, est, options);
-    ASSERT_TRUE(res.usable) << res.reason;
+    ASSERT_TRUE(res.ok()) << res.reason;
     EXPECT_TRUE(res.reflection);
     EXPECT_LT(res.transform.similarity.rotation.determinant(), 0.0);
     const double below_rigid = (rigid.certificate.final_cost - res.certificate.initial_cost) /
@@ -159,7 +159,7 @@ TEST(Refine, LargeCoordinatesLoseNothing) {
   RefineOptions options;
   options.type = TransformType::kSimilarity;
   const RefineResult res = refine(obs, start, options);
-  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_TRUE(res.ok()) << res.reason;
   EXPECT_LT(res.residuals.cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(res.transform.similarity.scale, truth.scale, 1e-12);
   EXPECT_LT(rotation_angle_between(res.transform.similarity.rotation, truth.rotation), 1e-12);
@@ -183,7 +183,7 @@ TEST(Refine, IsotropicCovarianceEqualsScalarWeights) {
   const Estimate est =
       solve(Method::kHornQuaternion, obs.source, obs.target, w, SolveOptions{ScaleMode::kUmeyama});
   const RefineResult res = refine(obs, est);
-  ASSERT_TRUE(res.usable);
+  ASSERT_TRUE(res.ok());
   EXPECT_LT(std::fabs(res.certificate.relative_cost_decrease), 1e-12);
   EXPECT_LT((res.transform.affine.translation - est.affine.translation).norm(), 1e-6);
 }
@@ -211,12 +211,12 @@ TEST(RefineErrorsInVariables, ZeroModelCovarianceIsThePlainAdjustment) {
     options.type = model;
     const RefineResult a = refine(plain, est, options);
     const RefineResult b = refine(eiv, est, options);
-    ASSERT_TRUE(a.usable && b.usable);
+    ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_LT((a.transform.affine.linear - b.transform.affine.linear).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((a.transform.affine.translation - b.transform.affine.translation).norm(), 1e-7);
     EXPECT_NEAR(a.certificate.final_cost, b.certificate.final_cost,
                 1e-10 * a.certificate.final_cost);
-    ASSERT_TRUE(a.statistics && b.statistics && a.statistics->usable);
+    ASSERT_TRUE(a.statistics && b.statistics && a.statistics->ok());
     EXPECT_NEAR(a.statistics->variance_factor, b.statistics->variance_factor,
                 1e-9 * a.statistics->variance_factor);
   }
@@ -248,7 +248,7 @@ TEST(RefineErrorsInVariables, EqualErrorsInBothSetsGiveASymmetricEstimate) {
   };
   const RefineResult f = run(fwd, true);
   const RefineResult b = run(inv, true);
-  ASSERT_TRUE(f.usable && b.usable);
+  ASSERT_TRUE(f.ok() && b.ok());
   const SimilarityTransform round_trip = b.transform.similarity * f.transform.similarity;
   // Tolerances: the scale's standard deviation is ~5e-3 here; a minimiser that compares rounded
   // costs resolves parameters to ~sqrt(eps) of that, so 1e-8 is 2e-6 sigma — while the plain
@@ -284,7 +284,7 @@ TEST(Refine, RobustLossesResistABlunder) {
   for (LossType loss : {LossType::kHuber, LossType::kCauchy}) {
     options.loss = {loss, 0.05};
     const RefineResult robust = refine(obs, est, options);
-    ASSERT_TRUE(robust.usable);
+    ASSERT_TRUE(robust.ok());
     std::printf("[robust] loss %d: max error %.4f m, plain %.4f m\n", static_cast<int>(loss),
                 error_at_points(robust), error_at_points(plain));
     EXPECT_LT(error_at_points(robust), 0.04);
@@ -326,7 +326,7 @@ TEST(Refine, CovarianceWeightingBeatsIsotropicWhenSigmaUpIsTenTimesHorizontal) {
     RefineOptions options;
     options.compute_statistics = false;
     const RefineResult weighted = refine(obs, iso, options);
-    ASSERT_TRUE(weighted.usable);
+    ASSERT_TRUE(weighted.ok());
     auto rms_error = [&](const Eigen::Matrix3Xd& est_points, int rows) {
       return std::sqrt((est_points - sc.clean_target).topRows(rows).colwise().squaredNorm().mean());
     };
@@ -359,12 +359,22 @@ TEST(Refine, FailureModes) {
   few.weights = Eigen::VectorXd::Zero(6);
   few.weights.head(2).setOnes();
   const RefineResult r = refine(few, est);
-  EXPECT_FALSE(r.usable);
+  EXPECT_FALSE(r.ok());
   EXPECT_NE(r.reason.find("too few"), std::string::npos);
+  // The result idiom: reason empty exactly when ok; a default result is not ok.
+  EXPECT_FALSE(RefineResult().ok());
+  EXPECT_EQ(RefineResult().reason, "not computed");
+  const RefineResult good = refine(obs, est);
+  ASSERT_TRUE(good.ok()) << good.reason;
+  EXPECT_TRUE(good.reason.empty());
+  EXPECT_NE(good.summary.find("refined (similarity"), std::string::npos) << good.summary;
+  ASSERT_TRUE(good.statistics.has_value());
+  EXPECT_TRUE(good.statistics->ok() && good.statistics->reason.empty());
+  EXPECT_FALSE(AdjustmentStatistics().ok());
   // Non-finite coordinate of a used point.
   Observations nan = obs;
   nan.target(1, 3) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(refine(nan, est).usable);
+  EXPECT_FALSE(refine(nan, est).ok());
   // Caller bugs throw.
   Observations mismatched = obs;
   mismatched.target.conservativeResize(3, 5);

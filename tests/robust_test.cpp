@@ -53,19 +53,19 @@ TEST(Ransac, RecoversTheTruthWithFortyPercentOutliers) {
   std::printf("[ransac] data seed %llu, sampling seed %llu: %s; required %d samples\n",
               static_cast<unsigned long long>(data_seed), static_cast<unsigned long long>(res.seed),
               res.reason.c_str(), res.required_iterations);
-  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_TRUE(res.ok()) << res.reason;
   EXPECT_EQ(res.inliers, truly_inlier);
   EXPECT_EQ(res.num_inliers, 30);
   // Adaptive bound for w = 0.6, m = 3, confidence 0.999: log(0.001) / log(1 - 0.216) = 28.4.
   EXPECT_EQ(res.required_iterations, 29);
-  ASSERT_TRUE(res.refined && res.refined->usable);
+  ASSERT_TRUE(res.refined && res.refined->ok());
   const SimilarityTransform& est = res.refined->transform.similarity;
   // sd of the rotation ~ 1 cm / (150 m sqrt(30)) = 1.2e-5 rad; 1e-4 is 8 sd.
   EXPECT_LT(rotation_angle_between(est.rotation, sc.truth.rotation), 1e-4);
   EXPECT_NEAR(est.scale, sc.truth.scale, 1e-4);
   EXPECT_LT((est.apply(sc.source) - sc.clean_target).colwise().norm().maxCoeff(), 0.02);
   // The refinement saw only the inliers: its statistics count 30 points.
-  ASSERT_TRUE(res.refined->statistics && res.refined->statistics->usable);
+  ASSERT_TRUE(res.refined->statistics && res.refined->statistics->ok());
   EXPECT_EQ(res.refined->statistics->num_points, 30);
   // Same seed, same result.
   const RansacResult again = ransac(obs, options);
@@ -79,7 +79,13 @@ TEST(Ransac, FailureModes) {
   Observations obs;
   obs.source = sc.source;
   obs.target = sc.clean_target;
-  EXPECT_FALSE(ransac(obs).usable);
+  const RansacResult two = ransac(obs);
+  EXPECT_FALSE(two.ok());
+  EXPECT_FALSE(two.reason.empty());  // the result idiom: a reason exactly when not ok
+  EXPECT_TRUE(two.summary.empty());
+  EXPECT_FALSE(RansacResult().ok());
+  EXPECT_FALSE(SnoopResult().ok());
+  EXPECT_FALSE(LeaveOneOutPoint().ok());
   RansacOptions bad;
   bad.threshold_m = 0.0;
   EXPECT_THROW(ransac(obs, bad), Error);
@@ -106,7 +112,7 @@ TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
   Observations obs = noisy_observations(9003, n, sigma);
   obs.target.col(7) += Eigen::Vector3d(0.0, 10.0 * sigma, 0.0);
   const SnoopResult res = snoop(obs);
-  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_TRUE(res.ok()) << res.reason;
   ASSERT_EQ(res.removals.size(), 1u) << res.reason;
   EXPECT_EQ(res.removals[0].index, 7);
   EXPECT_GT(res.removals[0].w, res.removals[0].critical);
@@ -133,7 +139,7 @@ TEST(Snoop, FindsSwappedTargetLabels) {
   obs.target_covariances.assign(
       n, Eigen::Vector3d(sigma * sigma, sigma * sigma, 4 * sigma * sigma).asDiagonal());
   const SnoopResult res = snoop(obs);
-  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_TRUE(res.ok()) << res.reason;
   ASSERT_EQ(res.removals.size(), 2u) << res.reason;
   std::vector<Eigen::Index> removed = {res.removals[0].index, res.removals[1].index};
   std::sort(removed.begin(), removed.end());
@@ -158,7 +164,7 @@ TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
   const Eigen::Matrix3Xd first9 = obs.target.leftCols(9);
   for (Eigen::Index i = 0; i < 9; ++i) obs.target.col(i) = first9.col((i + 1) % 9);
   const SnoopResult res = snoop(obs);
-  EXPECT_FALSE(res.usable);
+  EXPECT_FALSE(res.ok());
   EXPECT_LE(res.removals.size(), 2u);  // floor(0.2 * 12)
   EXPECT_NE(res.reason.find("correspondences are probably wrong"), std::string::npos) << res.reason;
   ASSERT_GE(res.still_rejected, 0);
@@ -182,13 +188,13 @@ TEST(Snoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
   SnoopOptions options;
   options.max_removed_fraction = 1.0;  // isolate the redundancy rule
   const SnoopResult res = snoop(obs, options);
-  ASSERT_FALSE(res.usable);
+  ASSERT_FALSE(res.ok());
   EXPECT_TRUE(res.removals.empty());
   EXPECT_NE(res.reason.find("would leave a redundancy of 2 (at least 3 needed)"), std::string::npos)
       << res.reason;
   EXPECT_GE(res.still_rejected, 0);
   // The default fraction limit (floor(0.2 * 4) = 0 removals) refuses it too.
-  EXPECT_FALSE(snoop(obs).usable);
+  EXPECT_FALSE(snoop(obs).ok());
   SnoopOptions bad;
   bad.max_removed_fraction = 1.5;
   EXPECT_THROW(snoop(obs, bad), Error);
@@ -207,7 +213,7 @@ TEST(LeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {
   const std::vector<LeaveOneOutPoint> loo =
       leave_one_out(obs, Method::kHornQuaternion, SolveOptions{ScaleMode::kUmeyama});
   ASSERT_EQ(loo.size(), 10u);
-  ASSERT_TRUE(loo[4].usable) << loo[4].reason;
+  ASSERT_TRUE(loo[4].ok()) << loo[4].reason;
   EXPECT_LT((loo[4].residual - blunder).norm(), 1e-8);
   for (int i = 0; i < 10; ++i) {
     if (i == 4) continue;
@@ -231,11 +237,11 @@ TEST(LeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
   at.similarity = est.similarity;
   at.affine = est.affine;
   const AdjustmentStatistics st = compute_adjustment_statistics(obs, at);
-  ASSERT_TRUE(st.usable);
+  ASSERT_TRUE(st.ok());
   const std::vector<LeaveOneOutPoint> loo = leave_one_out(obs, Method::kArunSvd);
   for (Eigen::Index i = 0; i < n; ++i) {
     SCOPED_TRACE(i);
-    ASSERT_TRUE(loo[i].usable);
+    ASSERT_TRUE(loo[i].ok());
     // Q_vv,ii from the same design as the statistics (unit weights, whitening = identity).
     const Eigen::Vector3d pc = obs.source.col(i) - st.source_reference;
     Eigen::Matrix<double, 3, 6> a;
@@ -257,7 +263,7 @@ TEST(LeaveOneOut, TooFewPointsIsReported) {
   obs.source = sc.source;
   obs.target = sc.clean_target;
   for (const LeaveOneOutPoint& p : leave_one_out(obs)) {
-    EXPECT_FALSE(p.usable);
+    EXPECT_FALSE(p.ok());
     EXPECT_FALSE(p.reason.empty());
   }
 }

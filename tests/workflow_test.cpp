@@ -205,11 +205,30 @@ TEST(Workflow, LargeJobsAreNotCertifiedAndSayWhy) {
   EXPECT_TRUE(run_solve(q).certificate.has_value());
 }
 
+// The result idiom on the job: reason empty exactly when ok; a closed form that cannot determine
+// the transform gives "<status>: <reason>", and no adjustment error.
+TEST(Workflow, ReportReasonIsEmptyExactlyWhenOk) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  const SolveReport good = run_solve(q);
+  ASSERT_TRUE(good.ok()) << good.reason;
+  EXPECT_TRUE(good.reason.empty());
+  EXPECT_EQ(good.estimate.message(), "unique solution");
+  q.check_ids = {"GCP03", "GCP04", "GCP05", "GCP06", "GCP07", "GCP08", "GCP09",
+                 "GCP10", "GCP11", "GCP12", "CP1",   "CP2",   "CP3"};  // 2 control points left
+  const SolveReport two = run_solve(q);
+  EXPECT_FALSE(two.ok());
+  EXPECT_EQ(two.estimate.status, Status::kTooFewPoints);
+  EXPECT_EQ(two.reason, "too_few_points: " + two.estimate.reason);
+  EXPECT_FALSE(two.estimate.reason.empty());
+  EXPECT_EQ(two.adjustment_error(), "");
+}
+
 TEST(Workflow, TheFinalFitIsWhatTheReportAndTheTransformFileDescribe) {
   SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
   q.adjustment.snoop = true;
   const SolveReport r = run_solve(q);
-  ASSERT_TRUE(r.ok()) << r.adjustment_error;
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_TRUE(r.reason.empty() && r.adjustment_error().empty());
   EXPECT_EQ(r.fitted_count(), 11);
   EXPECT_EQ(r.rejected_ids(), std::vector<std::string>{"GCP07"});
   // Diagnostics: of the 11 kept points; the closed form's own (12 points) stay in `estimate`.

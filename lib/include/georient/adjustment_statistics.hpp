@@ -42,7 +42,7 @@
 // estimate); for survey geometries the nonlinearity is below 1e-6 relative.
 //
 // Failure modes: too few points for the redundancy (r <= 0) or a singular normal matrix (collinear
-// control) give `usable == false` with a reason; a non-positive-definite covariance throws Error.
+// control) give `ok() == false` with a reason; a non-positive-definite covariance throws Error.
 // Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
@@ -97,8 +97,10 @@ struct StatisticsOptions {
 
 /// The precision report.
 struct AdjustmentStatistics {
-  bool usable = false;
-  std::string reason;
+  /// Why the result is not ok; empty exactly when it is ok. A default-constructed result is not
+  /// ok ("not computed").
+  std::string reason = "not computed";
+  bool ok() const { return reason.empty(); }
   TransformType type = TransformType::kSimilarity;  ///< the adjusted parameters
   Eigen::Index num_points = 0;                      ///< points used, n
   Eigen::Index num_observations = 0;                ///< 3n

@@ -186,11 +186,13 @@ struct NormalPairs {
   Eigen::VectorXd weights;  ///< alpha_i >= 0; empty means 1 for every pair
 };
 
-/// The result of a closed-form solve.
+/// The result of a closed-form solve. Like every result type of the library it has ok() and a
+/// `reason` that is empty exactly when ok() (here ok() derives from the status, which says more).
 struct Estimate {
   Method method = Method::kArunSvd;
   Status status = Status::kTooFewPoints;
-  std::string reason;  ///< human-readable: what was found, or why nothing could be
+  std::string reason;   ///< why nothing usable was found (empty when ok())
+  std::string summary;  ///< when ok(): "unique solution", or what a reflection status means
   /// For the orthogonal methods: scale (1 unless ScaleMode asks), R (orthogonal; det -1 only with
   /// Status::kReflection) and t. For the affine methods: left at identity; see `affine`.
   SimilarityTransform similarity;
@@ -199,6 +201,8 @@ struct Estimate {
   Diagnostics diagnostics;
 
   bool ok() const { return is_usable(status); }
+  /// What a report prints after the status name: the summary when ok(), else the reason.
+  const std::string& message() const { return ok() ? summary : reason; }
 };
 
 /// Solves with unit weights. source and target: one point per column, same size (else Error).

@@ -66,7 +66,7 @@ struct IcpOptions {
 /// Why icp() stopped.
 enum class IcpStatus {
   kConverged,              ///< an increment or RMS criterion was met
-  kMaxIterations,          ///< max_iterations solves without meeting a criterion (usable)
+  kMaxIterations,          ///< max_iterations solves without meeting a criterion (not ok)
   kSolveFailed,            ///< the inner closed form refused the pairs; see solve_status
   kTooFewCorrespondences,  ///< fewer pairs within max_correspondence_distance than the method needs
   kEmptyTarget,            ///< the target cloud has no points
@@ -84,8 +84,10 @@ enum class IcpStopCriterion { kNone, kIncrement, kRmsChange };
 /// The result of icp().
 struct IcpResult {
   IcpStatus status = IcpStatus::kNonFiniteInput;
-  std::string reason;  ///< human-readable: what was found, or why the iteration stopped
-  /// target_from_source after the last successful solve (the initial transform if none was).
+  std::string reason;   ///< why the iteration did not converge (empty when ok())
+  std::string summary;  ///< when ok(): iterations, criterion, RMS
+  /// target_from_source after the last successful solve (the initial transform if none was;
+  /// with kMaxIterations the last iterate, which the caller may still want to look at).
   AffineTransform transform;
   /// The same transform as a similarity, when the inner method is orthogonal (SO(3)/O(3)) and at
   /// least one solve succeeded; unset for the affine methods.
@@ -96,13 +98,15 @@ struct IcpResult {
   double rms = 0.0;
   double initial_rms = 0.0;              ///< the same under the initial transform
   Eigen::Index num_correspondences = 0;  ///< pairs used for `rms`
-  bool converged = false;                ///< status == kConverged
   IcpStopCriterion criterion = IcpStopCriterion::kNone;
   /// Status of the last inner solve (kOk etc.; the refusal when status == kSolveFailed).
   Status solve_status = Status::kOk;
 
-  /// True when `transform` is the result of at least one solve (kConverged, kMaxIterations).
-  bool ok() const { return status == IcpStatus::kConverged || status == IcpStatus::kMaxIterations; }
+  /// The registration converged (status kConverged). kMaxIterations is not ok, but its
+  /// `transform` is the result of solves (iterations > 0), unlike the other statuses.
+  bool ok() const { return status == IcpStatus::kConverged; }
+  /// What a report prints after the status name: the summary when ok(), else the reason.
+  const std::string& message() const { return ok() ? summary : reason; }
 };
 
 /// A target cloud with its k-d tree, built once, for many icp runs against it.

@@ -37,7 +37,7 @@
 //
 // Result: the refined transform, an OptimalityCertificate (how far the start was from the optimum)
 // and, on request, the AdjustmentStatistics at the optimum. Failure: a start or data that Ceres
-// cannot use (non-finite, too few points) gives usable == false with a reason; Error only for
+// cannot use (non-finite, too few points) gives ok() == false with a reason; Error only for
 // caller bugs. Accuracy: converges to the optimum of (1) to ~1e-15 relative cost, i.e. the
 // parameters to ~sqrt(eps) = 1.5e-8 of their standard deviations (Ceres accepts steps by comparing
 // rounded costs); with isotropic weights the optimum equals the SO(3)/Umeyama closed forms to
@@ -116,8 +116,11 @@ struct OptimalityCertificate {
 
 /// The result of refine().
 struct RefineResult {
-  bool usable = false;
-  std::string reason;
+  /// Why the result is not ok; empty exactly when it is ok. A default-constructed result is not
+  /// ok ("not computed").
+  std::string reason = "not computed";
+  std::string summary;  ///< when ok(): "refined (type, loss): ..."
+  bool ok() const { return reason.empty(); }
   AdjustedTransform transform;  ///< target = s R source + t (or A source + t)
   bool reflection = false;      ///< refined within det R = -1 (an O(3) start)
   OptimalityCertificate certificate;

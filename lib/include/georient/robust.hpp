@@ -17,12 +17,12 @@
 //    removed per adjustment because one blunder spreads into the residuals of the others.
 //    Limits (SnoopOptions): snooping FAILS, with a reason saying the correspondences are probably
 //    wrong, when the test still rejects after removing a fifth of the points, or when a removal
-//    would leave a redundancy below 3; it never answers "usable" with a rejected point left in.
+//    would leave a redundancy below 3; it never answers ok() with a rejected point left in.
 //  * leave_one_out(): each control point's residual target_i - T_(-i)(source_i) with T_(-i) the
 //    closed form fitted without point i: the prediction error of that point, as a check point.
 //
 // Failure: too few points or data that cannot determine a transform give a result with
-// usable == false and a reason. Error for caller bugs (bad options, mismatched sizes).
+// ok() == false and a reason. Error for caller bugs (bad options, mismatched sizes).
 // Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
@@ -54,8 +54,11 @@ struct RansacOptions {
 
 /// The result of ransac().
 struct RansacResult {
-  bool usable = false;
-  std::string reason;
+  /// Why the result is not ok; empty exactly when it is ok. A default-constructed result is not
+  /// ok ("not computed").
+  std::string reason = "not computed";
+  std::string summary;  ///< when ok(): inliers, samples
+  bool ok() const { return reason.empty(); }
   Estimate estimate;          ///< closed form on the final inliers
   std::vector<bool> inliers;  ///< one flag per correspondence
   Eigen::Index num_inliers = 0;
@@ -75,7 +78,7 @@ struct SnoopOptions {
   SolveOptions solve{ScaleMode::kUmeyama};  ///< its options (scale mode to match refine.model)
   RefineOptions refine;   ///< model, loss must be kSquared; statistics options inside
   int max_removals = -1;  ///< -1: until the test accepts or a limit below stops it
-  /// Snooping fails (usable = false) rather than remove more than this fraction of the points it
+  /// Snooping fails (not ok()) rather than remove more than this fraction of the points it
   /// started with (rounded down): Baarda's test localises one blunder at a time among mostly good
   /// points; when a fifth of the control looks wrong, the correspondences (ids) are the likely
   /// fault, and RANSAC (ransac()) is the tool for many outliers. Values in [0, 1].
@@ -97,12 +100,15 @@ struct SnoopRemoval {
 
 /// The result of snoop().
 struct SnoopResult {
-  bool usable = false;
-  std::string reason;
+  /// Why the result is not ok; empty exactly when it is ok. A default-constructed result is not
+  /// ok ("not computed").
+  std::string reason = "not computed";
+  std::string summary;  ///< when ok(): what the w-test accepted after which removals
+  bool ok() const { return reason.empty(); }
   std::vector<SnoopRemoval> removals;  ///< in order of removal
   std::vector<bool> kept;              ///< one flag per original point
   RefineResult final_adjustment;       ///< on the kept points (statistics always computed)
-  /// When a limit of SnoopOptions stopped snooping (usable == false): the point the w-test still
+  /// When a limit of SnoopOptions stopped snooping (ok() == false): the point the w-test still
   /// rejects, a column of the original observations; -1 otherwise.
   Eigen::Index still_rejected = -1;
 };
@@ -113,8 +119,9 @@ SnoopResult snoop(const Observations& observations, const SnoopOptions& options 
 /// One point of leave_one_out().
 struct LeaveOneOutPoint {
   Eigen::Index index = 0;
-  bool usable = false;  ///< false: point unused, or the fit without it failed
-  std::string reason;
+  /// Why there is no residual: point unused, or the fit without it failed; empty when ok().
+  std::string reason = "not computed";
+  bool ok() const { return reason.empty(); }
   Eigen::Vector3d residual = Eigen::Vector3d::Zero();  ///< target_i - T_(-i)(source_i), metres
   double residual_norm = 0.0;
 };

@@ -221,9 +221,13 @@ struct SolveReport {
   int fitted_count() const;
   std::vector<std::string> rejected_ids() const;
   /// A usable closed form, and a usable adjustment when one was asked for.
-  bool ok() const { return estimate.ok() && adjustment_error.empty(); }
-  /// Why the requested adjustment failed (empty when none was asked or it worked).
-  std::string adjustment_error;
+  bool ok() const { return estimate.ok() && reason.empty(); }
+  /// Why the job is not ok; empty when it is: "<status>: <reason>" of the closed form, or with
+  /// a usable closed form why the requested adjustment failed ("refinement: ...", "RANSAC: ...",
+  /// "data snooping: ...": the JSON report's `adjustment_error`).
+  std::string reason;
+  /// The adjustment's part of `reason` (empty when the closed form failed or all is ok).
+  std::string adjustment_error() const { return estimate.ok() ? reason : std::string(); }
 };
 
 /// Runs the solve job. Throws georient::Error for unreadable or inconsistent input.

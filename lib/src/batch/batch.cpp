@@ -242,7 +242,7 @@ JobResult result_from_report(const SolveReport& report) {
     r.largest = report.control_summary.largest;
     r.check_rms_3d = report.check_summary.rms_3d;
   }
-  if (report.estimate.status != Status::kOk) r.message = report.estimate.reason;
+  if (report.estimate.status != Status::kOk) r.message = report.estimate.message();
   return r;
 }
 

@@ -144,17 +144,17 @@ inline void finish_orthogonal(Estimate& e, const PointMoments& m, const SolveOpt
   const Group group = method_group(method);
   if (group == Group::kO3 && r.determinant() < 0.0) {
     e.status = Status::kReflection;
-    e.reason =
+    e.summary =
         "det R = -1: the O(3) optimum is a reflection (mirrored model or wrong "
         "correspondences?); use an SO(3) method for a rotation";
   } else if (group == Group::kSO3 && d.cross_det_sign < 0) {
     e.status = Status::kReflectionCorrected;
-    e.reason =
+    e.summary =
         "det M < 0: returned the best proper rotation; the best orthogonal map would "
         "be a reflection";
   } else {
     e.status = Status::kOk;
-    e.reason = "unique solution";
+    e.summary = "unique solution";
   }
 }
 

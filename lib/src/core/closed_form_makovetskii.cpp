@@ -77,7 +77,7 @@ Estimate solve_makovetskii(Method method, const PointMoments& m, const SolveOpti
       if (method == Method::kAffine) {
         e.affine = AffineTransform(ra, m.target_centroid - ra * m.source_centroid);  // eq. 4
         e.status = Status::kOk;
-        e.reason =
+        e.summary =
             ra.determinant() < 0.0 ? "unique; det A < 0: the map mirrors" : "unique solution";
         return e;
       }

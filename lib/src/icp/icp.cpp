@@ -208,12 +208,11 @@ IcpResult IcpTarget::align(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
     }
     if (result.criterion != IcpStopCriterion::kNone) {
       result.status = IcpStatus::kConverged;
-      result.converged = true;
       std::ostringstream why;
       why << "converged after " << result.iterations << " iterations ("
           << (result.criterion == IcpStopCriterion::kIncrement ? "increment" : "RMS change")
           << " below tolerance), RMS " << rms << " over " << pairs << " pairs";
-      result.reason = why.str();
+      result.summary = why.str();
       return result;
     }
   }

@@ -265,8 +265,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
       st.worst_point = i;
     }
   }
-  st.usable = true;
-  st.reason = "ok";
+  st.reason.clear();
   return st;
 }
 
@@ -310,7 +309,7 @@ double normal_quantile(double p) {
 }
 
 std::string global_test_advice(const AdjustmentStatistics& st) {
-  if (!st.usable || st.global_test_passed) return {};
+  if (!st.ok() || st.global_test_passed) return {};
   const std::string chance = "A correct model with correct sigmas also fails this test in " +
                              format_percent(st.global_alpha) + " of surveys (its alpha).";
   if (st.weighted_square_sum > st.chi2_upper) {

@@ -367,10 +367,10 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     // Residual from block-sized numbers: (q - q0) - A (p - p0) - d.
     result.residuals.col(i) = (obs.target.col(i) - q0) - a * (obs.source.col(i) - p0) - d;
   }
-  result.usable = true;
-  result.reason = std::string("refined (") + transform_type_name(options.type) +
-                  (result.reflection ? ", within reflections det R = -1" : "") +
-                  (eiv ? ", errors in variables" : "") + "): " + cert.termination;
+  result.reason.clear();
+  result.summary = std::string("refined (") + transform_type_name(options.type) +
+                   (result.reflection ? ", within reflections det R = -1" : "") +
+                   (eiv ? ", errors in variables" : "") + "): " + cert.termination;
   if (options.compute_statistics) {
     result.statistics = compute_adjustment_statistics(obs, tr, options.statistics);
   }

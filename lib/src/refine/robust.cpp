@@ -166,10 +166,10 @@ RansacResult ransac(const Observations& obs, const RansacOptions& options) {
   }
   result.inliers = best.mask;
   result.num_inliers = best.count;
-  result.usable = true;
-  result.reason = std::to_string(best.count) + " of " + std::to_string(candidates.size()) +
-                  " correspondences are inliers within " + std::to_string(options.threshold_m) +
-                  " m after " + std::to_string(iteration) + " samples";
+  result.reason.clear();
+  result.summary = std::to_string(best.count) + " of " + std::to_string(candidates.size()) +
+                   " correspondences are inliers within " + std::to_string(options.threshold_m) +
+                   " m after " + std::to_string(iteration) + " samples";
   if (options.refine_inliers) {
     result.refined = refine(masked(obs, result.inliers), result.estimate, options.refine);
   }
@@ -203,28 +203,28 @@ SnoopResult snoop(const Observations& obs, const SnoopOptions& options) {
       return result;
     }
     result.final_adjustment = refine(current, start, refine_options);
-    if (!result.final_adjustment.usable || !result.final_adjustment.statistics->usable) {
-      result.reason = "adjustment failed: " + (result.final_adjustment.usable
+    if (!result.final_adjustment.ok() || !result.final_adjustment.statistics->ok()) {
+      result.reason = "adjustment failed: " + (result.final_adjustment.ok()
                                                    ? result.final_adjustment.statistics->reason
                                                    : result.final_adjustment.reason);
       return result;
     }
     const AdjustmentStatistics& st = *result.final_adjustment.statistics;
     if (!st.any_rejected) {
-      result.usable = true;
-      result.reason = "w-test accepts all " + std::to_string(st.num_points) + " points after " +
-                      std::to_string(result.removals.size()) + " removal(s)";
+      result.reason.clear();
+      result.summary = "w-test accepts all " + std::to_string(st.num_points) + " points after " +
+                       std::to_string(result.removals.size()) + " removal(s)";
       return result;
     }
     const PointStatistics& worst = st.points[st.worst_point];
     if (options.max_removals >= 0 &&
         static_cast<int>(result.removals.size()) >= options.max_removals) {
-      result.usable = true;
-      result.reason = "stopped at max_removals = " + std::to_string(options.max_removals) +
-                      " with point " + std::to_string(worst.index) + " still rejected";
+      result.reason.clear();
+      result.summary = "stopped at max_removals = " + std::to_string(options.max_removals) +
+                       " with point " + std::to_string(worst.index) + " still rejected";
       return result;
     }
-    // The limits of SnoopOptions: a failure, never a usable answer with a rejected point in it.
+    // The limits of SnoopOptions: a failure, never an ok() answer with a rejected point in it.
     const std::string rejected = "point " + std::to_string(worst.index) + " is rejected (" +
                                  std::to_string(result.removals.size()) + " removed before it)";
     result.still_rejected = worst.index;
@@ -283,8 +283,7 @@ std::vector<LeaveOneOutPoint> leave_one_out(const Observations& obs, Method meth
     }
     p.residual = obs.target.col(i) - est.affine * Eigen::Vector3d(obs.source.col(i));
     p.residual_norm = p.residual.norm();
-    p.usable = true;
-    p.reason = "ok";
+    p.reason.clear();
   }
   return out;
 }

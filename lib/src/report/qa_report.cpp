@@ -430,7 +430,7 @@ std::string map_svg_element(const SolveReport& r) {
         "<text x=\"{}\" y=\"{}\" font-size=\"13\" fill=\"#8a1c1c\" text-anchor=\"middle\">No "
         "residuals: {}: {}</text>\n",
         px(m.frame_x + m.frame_w / 2), px(m.frame_y + m.frame_h / 2),
-        status_name(r.estimate.status), esc(r.estimate.reason));
+        status_name(r.estimate.status), esc(r.estimate.message()));
   }
 
   // Arrows first, then symbols and labels on top.
@@ -774,8 +774,8 @@ std::string num_cell(double v, const char* f = "{:.4f}") {
 
 /// The refinement's precision report, when one was computed and is usable.
 const AdjustmentStatistics* statistics(const SolveReport& r) {
-  if (!r.refinement || !r.refinement->usable || !r.refinement->statistics) return nullptr;
-  return r.refinement->statistics->usable ? &*r.refinement->statistics : nullptr;
+  if (!r.refinement || !r.refinement->ok() || !r.refinement->statistics) return nullptr;
+  return r.refinement->statistics->ok() ? &*r.refinement->statistics : nullptr;
 }
 
 /// The ids, comma separated and escaped.
@@ -831,10 +831,10 @@ std::string job_section(const SolveReport& r) {
   if (!q.check_ids.empty()) s += row({"check ids", id_list(q.check_ids)});
   s += row({"status",
             fmt::format("<span class=\"{}\">{}</span>: {}", r.ok() ? "status-ok" : "status-bad",
-                        status_name(r.estimate.status), esc(r.estimate.reason))});
-  if (!r.adjustment_error.empty()) {
-    s +=
-        row({"adjustment", "<span class=\"status-bad\">failed</span>: " + esc(r.adjustment_error)});
+                        status_name(r.estimate.status), esc(r.estimate.message()))});
+  if (!r.adjustment_error().empty()) {
+    s += row(
+        {"adjustment", "<span class=\"status-bad\">failed</span>: " + esc(r.adjustment_error())});
   }
   if (r.snooping) {
     std::string removed;
@@ -844,17 +844,17 @@ std::string job_section(const SolveReport& r) {
           fmt::format("{}{}. {} (test statistic {:.2f} &gt; {:.2f})", removed.empty() ? ": " : "; ",
                       p.removal_order, esc(p.id), p.removal_statistic, p.removal_critical);
     }
-    s += row(
-        {"data snooping", fmt::format("before the final adjustment, {} point(s) removed{}{}",
-                                      r.snooping->removals.size(), removed,
-                                      r.snooping->usable ? "" : "; " + esc(r.snooping->reason))});
+    s +=
+        row({"data snooping", fmt::format("before the final adjustment, {} point(s) removed{}{}",
+                                          r.snooping->removals.size(), removed,
+                                          r.snooping->ok() ? "" : "; " + esc(r.snooping->reason))});
   }
   if (r.ransac) {
     s += row({"RANSAC", fmt::format("before the final adjustment: {} inliers after {} samples, {} "
                                     "rejected{}{}",
                                     r.ransac->num_inliers, r.ransac->iterations, rejected.size(),
                                     rejected.empty() ? "" : " (" + id_list(rejected) + ")",
-                                    r.ransac->usable ? "" : "; " + esc(r.ransac->reason))});
+                                    r.ransac->ok() ? "" : "; " + esc(r.ransac->reason))});
   }
   for (const std::string& w : r.warnings) {
     s += row({"warning", "<span class=\"status-bad\">" + esc(w) + "</span>"});
@@ -1266,7 +1266,7 @@ std::string geojson(const SolveReport& r) {
       {"unit", unit_name(r)},
       {"rejected", r.rejected_ids()},
       {"status", status_name(r.estimate.status)},
-      {"reason", r.estimate.reason},
+      {"reason", r.estimate.message()},
       {"residual",
        "control - fitted model (the final transform), metres, local "
        "horizon of each point"}};

@@ -118,7 +118,7 @@ void adjustment_text(std::string& out, const SolveReport& r) {
       r.fitted_count(),
       r.apriori_sigmas ? "with a-priori sigmas" : "without a-priori sigmas (closed-form weights)");
   certificate_text(out, "refinement from the closed form", f.certificate);
-  if (f.statistics && f.statistics->usable) {
+  if (f.statistics && f.statistics->ok()) {
     const AdjustmentStatistics& st = *f.statistics;
     if (a.loss.type != LossType::kSquared) {
       out +=
@@ -218,7 +218,7 @@ nlohmann::json adjustment_json(const SolveReport& r) {
     j["rotation"] = to_json(f.transform.similarity.rotation);
     j["translation"] = to_json(f.transform.similarity.translation);
   }
-  if (f.statistics && f.statistics->usable) {
+  if (f.statistics && f.statistics->ok()) {
     const AdjustmentStatistics& st = *f.statistics;
     json s;
     s["num_points"] = st.num_points;
@@ -367,8 +367,8 @@ std::string text_head(const SolveReport& r) {
                          ? std::string("; the closed form: ") +
                                (q.weighting == Weighting::kSigma ? "1/sigma^2" : "unit")
                          : std::string());
-  out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.reason);
-  if (!r.adjustment_error.empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error);
+  out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.message());
+  if (!r.adjustment_error().empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error());
   for (const std::string& w : r.warnings) out += fmt::format("  WARNING  {}\n", w);
   if (!r.only_in_model.empty()) {
     out += fmt::format("  not in control ({}, unused): {}\n", r.only_in_model.size(),
@@ -552,8 +552,8 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   j["weighting"] = weighting_name(r);
   j["status"] = status_name(r.estimate.status);
   j["usable"] = r.ok();
-  j["reason"] = r.estimate.reason;
-  if (!r.adjustment_error.empty()) j["adjustment_error"] = r.adjustment_error;
+  j["reason"] = r.estimate.message();
+  if (!r.adjustment_error().empty()) j["adjustment_error"] = r.adjustment_error();
   j["warnings"] = r.warnings;
   j["only_in_model"] = r.only_in_model;
   j["only_in_control"] = r.only_in_control;

@@ -200,8 +200,8 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
     ro.seed = a.ransac_seed;
     ro.refine = refine_options;
     report.ransac = ransac(obs, ro);
-    if (!report.ransac->usable) {
-      report.adjustment_error = "RANSAC: " + report.ransac->reason;
+    if (!report.ransac->ok()) {
+      report.reason = "RANSAC: " + report.ransac->reason;
       return;
     }
     mark_rejected(report.ransac->inliers);
@@ -212,14 +212,14 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
     so.solve = options;
     so.refine = refine_options;
     report.snooping = snoop(obs, so);
-    if (!report.snooping->usable) {
+    if (!report.snooping->ok()) {
       // The library counts columns; the user knows ids.
       std::string ids;
       for (const SnoopRemoval& r : report.snooping->removals) {
         ids += (ids.empty() ? "" : ", ") + matched.ids[static_cast<std::size_t>(r.index)];
       }
       const Eigen::Index k = report.snooping->still_rejected;
-      report.adjustment_error =
+      report.reason =
           "data snooping: " + report.snooping->reason +
           (k >= 0 ? " [point " + std::to_string(k) + " is '" +
                         matched.ids[static_cast<std::size_t>(k)] +
@@ -232,8 +232,8 @@ void adjust(const SolveRequest& req, const Matched& matched, const Frame& fit,
   } else if (a.refine) {
     report.refinement = refine(obs, report.estimate, refine_options);
   }
-  if (report.refinement && !report.refinement->usable) {
-    report.adjustment_error = "refinement: " + report.refinement->reason;
+  if (report.refinement && !report.refinement->ok()) {
+    report.reason = "refinement: " + report.refinement->reason;
     report.refinement.reset();
     return;
   }
@@ -357,7 +357,11 @@ SolveReport run_solve(const SolveRequest& req) {
   options.scale =
       req.transform_type == TransformType::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
   report.estimate = solve(report.method, source, target, weights, options);
-  if (!report.estimate.ok()) return report;
+  if (!report.estimate.ok()) {
+    report.reason =
+        std::string(status_name(report.estimate.status)) + ": " + report.estimate.reason;
+    return report;
+  }
   if (req.adjustment.snoop && req.adjustment.ransac_threshold_m) {
     throw Error("--snoop and --robust are alternatives: RANSAC already rejects the outliers");
   }
@@ -378,7 +382,7 @@ SolveReport run_solve(const SolveRequest& req) {
     certify_options.type = req.transform_type;
     certify_options.compute_statistics = false;
     const RefineResult c = refine(plain, report.estimate, certify_options);
-    if (c.usable) report.certificate = c.certificate;
+    if (c.ok()) report.certificate = c.certificate;
   }
   std::vector<bool> rejected(static_cast<std::size_t>(n), false);
   if (req.adjustment.any()) {
@@ -390,7 +394,7 @@ SolveReport run_solve(const SolveRequest& req) {
 
   const AffineTransform f = report.fit_from_source();
   const AdjustmentStatistics* stats =
-      report.refinement && report.refinement->statistics && report.refinement->statistics->usable
+      report.refinement && report.refinement->statistics && report.refinement->statistics->ok()
           ? &*report.refinement->statistics
           : nullptr;
   if (std::find(rejected.begin(), rejected.end(), true) != rejected.end()) {
@@ -447,7 +451,7 @@ SolveReport run_solve(const SolveRequest& req) {
         r.removal_critical = removals[j].critical;
       }
     }
-    if (k < report.leave_one_out.size() && report.leave_one_out[k].usable) {
+    if (k < report.leave_one_out.size() && report.leave_one_out[k].ok()) {
       r.loo_residual_enu = to_enu(i, report.leave_one_out[k].residual);
     }
     report.points.push_back(std::move(r));
