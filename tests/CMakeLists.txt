@@ -100,3 +100,9 @@ if(TARGET georient_cli)
     PASS_REGULAR_EXPRESSION "bad_manifest.csv:2: 2 fields, but the header on line 1 has 3")
 endif()
 add_subdirectory(cli)
+
+# Suites are named after their module (tests/suite_names.sh).
+find_program(GEORIENT_BASH bash REQUIRED)
+add_test(NAME test_suite_names COMMAND ${GEORIENT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/suite_names.sh
+  ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(test_suite_names PROPERTIES LABELS unit)

@@ -26,7 +26,7 @@ using testing::random_rotation;
 
 // Table values: NIST/SEMATECH e-Handbook of Statistical Methods, §1.3.6.7.4 "Critical values of
 // the chi-square distribution" (3 decimals, so the tolerance is half a unit of the last decimal).
-TEST(Distributions, ChiSquareQuantilesMatchTheNistTable) {
+TEST(AdjustmentStatisticsDistributions, ChiSquareQuantilesMatchTheNistTable) {
   struct Row {
     double k, p, value;
   };
@@ -47,7 +47,7 @@ TEST(Distributions, ChiSquareQuantilesMatchTheNistTable) {
 
 // Normal quantiles to 15 digits: Abramowitz & Stegun, Table 26.5 / the standard values
 // z(0.975) = 1.959963984540054, z(0.995) = 2.575829303548901, z(0.9995) = 3.290526731491926.
-TEST(Distributions, NormalQuantilesKnownValues) {
+TEST(AdjustmentStatisticsDistributions, NormalQuantilesKnownValues) {
   EXPECT_NEAR(normal_quantile(0.975), 1.959963984540054, 1e-12);
   EXPECT_NEAR(normal_quantile(0.995), 2.575829303548901, 1e-12);
   EXPECT_NEAR(normal_quantile(0.9995), 3.290526731491926, 1e-12);
@@ -61,7 +61,7 @@ TEST(Distributions, NormalQuantilesKnownValues) {
 
 // Closed-form special cases of the incomplete gamma function: P(1, x) = 1 - e^-x,
 // P(1/2, x) = erf(sqrt x) (so chi^2_1 is the square of a normal), chi^2_2 cdf = 1 - e^-x/2.
-TEST(Distributions, IncompleteGammaSpecialCases) {
+TEST(AdjustmentStatisticsDistributions, IncompleteGammaSpecialCases) {
   for (double x : {1e-8, 0.01, 0.5, 1.0, 2.0, 5.0, 20.0, 60.0}) {
     SCOPED_TRACE(x);
     EXPECT_NEAR(regularized_gamma_p(1.0, x), -std::expm1(-x), 1e-14);
@@ -119,7 +119,7 @@ AdjustedTransform adjusted(const SimilarityTransform& s, TransformType model) {
 // the translation is uncorrelated with rotation and scale, so sd(T0) = sigma / sqrt(n) exactly,
 // and sd(log s) = sigma / (s sqrt(sum |p_i - p0|^2)) (the columns of omega and log s are
 // orthogonal: (a x e_k) . a = 0).
-TEST(Precision, IsotropicKnownAnswers) {
+TEST(AdjustmentStatisticsPrecision, IsotropicKnownAnswers) {
   std::mt19937_64 rng(8001);
   Scene sc = make_scene(rng, 16);
   const double sigma = 0.02;
@@ -142,7 +142,7 @@ TEST(Precision, IsotropicKnownAnswers) {
 // The cofactor matrix equals (J^T P J)^-1 with J by central differences of the residuals with
 // respect to the documented parameters (rotation about the target axes, T0, log s) — an
 // independent check of the analytic design matrix, with full correlated covariances.
-TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
+TEST(AdjustmentStatisticsPrecision, CofactorMatchesFiniteDifferenceJacobian) {
   std::mt19937_64 rng(8002);
   Scene sc = make_scene(rng, 9);
   for (Eigen::Index i = 0; i < 9; ++i) {
@@ -190,7 +190,7 @@ TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
 }
 
 // Property: redundancy numbers lie in [0, 3] per point and sum to r = 3n - u; every w is finite.
-TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
+TEST(AdjustmentStatisticsPrecision, RedundancyNumbersSumToTheRedundancy) {
   std::mt19937_64 rng(8003);
   Scene sc = make_scene(rng, 8);
   for (Eigen::Index i = 0; i < 8; ++i) {
@@ -215,7 +215,7 @@ TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
   }
 }
 
-TEST(Precision, NotDeterminedIsAResultNotAnError) {
+TEST(AdjustmentStatisticsPrecision, NotDeterminedIsAResultNotAnError) {
   std::mt19937_64 rng(8004);
   Scene sc = make_scene(rng, 2);
   AdjustmentStatistics st =
@@ -317,8 +317,8 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
   EXPECT_LE(global_rejections, 85);
 }
 
-TEST(Precision, CovarianceMatchesMonteCarlo) { monte_carlo(false, 8005); }
-TEST(Precision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true, 8006); }
+TEST(AdjustmentStatisticsPrecision, CovarianceMatchesMonteCarlo) { monte_carlo(false, 8005); }
+TEST(AdjustmentStatisticsPrecision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true, 8006); }
 
 // ---- Blunder tests ------------------------------------------------------------------------------
 
@@ -326,7 +326,7 @@ TEST(Precision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true
 // no more often than their significance. alpha0 = 0.01 here so that the counts are informative;
 // the binomial bound is the mean + 5 sd (the tests within one adjustment are slightly correlated,
 // which widens the spread a little but leaves the mean).
-TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
+TEST(AdjustmentStatisticsBlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
   const std::uint64_t seed = 8007;
   std::mt19937_64 rng(seed);
   const int trials = 400;
@@ -370,7 +370,7 @@ TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
 
 // A 10-sigma blunder in the height of one control point: both tests flag that point, and it has
 // the largest statistic.
-TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
+TEST(AdjustmentStatisticsBlunderTest, FindsAPlantedTenSigmaBlunder) {
   std::mt19937_64 rng(8008);
   const Eigen::Index n = 20;
   const double sigma = 0.01;
@@ -395,7 +395,7 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
 }
 
 // The advice follows the side on which the global test failed, and is silent when it passed.
-TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
+TEST(AdjustmentStatisticsGlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
   AdjustmentStatistics st;
   st.reason.clear();  // ok()
   st.global_alpha = 0.05;

@@ -335,7 +335,7 @@ TEST(GeodesyTest, EcefJacobianMatchesFiniteDifferences) {
   expect_near(jg.col(0), enu_from_ecef_rotation(47.0, 8.0).row(1).transpose(), 1e-15);
 }
 
-TEST(ParseFrameTest, ValidSpecifications) {
+TEST(GeodesyParseFrame, ValidSpecifications) {
   EXPECT_EQ(parse_frame("local"), Frame::local());
   EXPECT_EQ(parse_frame(" ECEF "), Frame::ecef());
   EXPECT_EQ(parse_frame("ecef:grs80"), Frame::ecef(Ellipsoid::kGrs80));
@@ -352,7 +352,7 @@ TEST(ParseFrameTest, ValidSpecifications) {
   EXPECT_NE(parse_frame("utm:32N"), parse_frame("utm:32S"));
 }
 
-TEST(ParseFrameTest, ToStringReadsBackExactly) {
+TEST(GeodesyParseFrame, ToStringReadsBackExactly) {
   const std::vector<Frame> frames = {
       Frame::local(),
       Frame::ecef(Ellipsoid::kGrs80),
@@ -372,7 +372,7 @@ TEST(ParseFrameTest, ToStringReadsBackExactly) {
   EXPECT_FALSE(is_geographic(Frame::local()));
 }
 
-TEST(ParseFrameTest, MalformedSpecificationsNameTheProblem) {
+TEST(GeodesyParseFrame, MalformedSpecificationsNameTheProblem) {
   EXPECT_ERROR_WITH(parse_frame("utm:61N"), "UTM zone 61 outside 1..60");
   EXPECT_ERROR_WITH(parse_frame("utm:0N"), "UTM zone 0 outside 1..60");
   EXPECT_ERROR_WITH(parse_frame("utm:32X"), "hemisphere 'X' is not N or S");

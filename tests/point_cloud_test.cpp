@@ -753,7 +753,7 @@ TransformFile frame_transform(const std::string& fit, const Eigen::Matrix3d& r, 
   return tf;
 }
 
-TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
+TEST(PointCloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
   std::mt19937_64 rng(42);
   const Eigen::Matrix3d r = testing::random_rotation(rng);
   const double s = 1.5;
@@ -841,7 +841,7 @@ TEST(CloudMap, NormalsThroughFrameChangesFollowTheJacobian) {
               HasSubstr("normals, which cannot be expressed in geodetic coordinates"));
 }
 
-TEST(CloudMap, PointsMatchApplyTransformInEveryOutputFrame) {
+TEST(PointCloudMap, PointsMatchApplyTransformInEveryOutputFrame) {
   // The cloud path and the coordinate path (apply_transform) map points the same way.
   std::mt19937_64 rng(3);
   const TransformFile tf =

@@ -31,7 +31,7 @@ Eigen::Vector3d random_offset(std::mt19937_64& rng, double lo, double hi) {
   return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * u(rng);
 }
 
-TEST(Ransac, RecoversTheTruthWithFortyPercentOutliers) {
+TEST(RobustRansac, RecoversTheTruthWithFortyPercentOutliers) {
   const std::uint64_t data_seed = 9001;
   std::mt19937_64 rng(data_seed);
   const Eigen::Index n = 50;
@@ -73,7 +73,7 @@ TEST(Ransac, RecoversTheTruthWithFortyPercentOutliers) {
   EXPECT_EQ(again.iterations, res.iterations);
 }
 
-TEST(Ransac, FailureModes) {
+TEST(RobustRansac, FailureModes) {
   std::mt19937_64 rng(9002);
   const Scene sc = make_scene(rng, 2);
   Observations obs;
@@ -106,7 +106,7 @@ Observations noisy_observations(std::uint64_t seed, Eigen::Index n, double sigma
   return obs;
 }
 
-TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
+TEST(RobustSnoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
   const Eigen::Index n = 20;
   const double sigma = 0.01;
   Observations obs = noisy_observations(9003, n, sigma);
@@ -127,7 +127,7 @@ TEST(Snoop, RemovesAPlantedTenSigmaBlunderAndNothingElse) {
 
 // The common field error: two target labels swapped. Both points are removed (one at a time, the
 // larger w first), the rest is accepted.
-TEST(Snoop, FindsSwappedTargetLabels) {
+TEST(RobustSnoop, FindsSwappedTargetLabels) {
   std::mt19937_64 rng(9004);
   const Eigen::Index n = 15;
   const double sigma = 0.02;
@@ -156,7 +156,7 @@ TEST(Snoop, FindsSwappedTargetLabels) {
 // Shuffled correspondences (9 of 12 targets relabelled): snooping must not "explain" them by
 // removing most of the control. It removes at most a fifth of the points (here 2) and then fails
 // with a reason that names the likely fault, leaving the still-rejected point on record.
-TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
+TEST(RobustSnoop, FailsInsteadOfRemovingMostOfTheControl) {
   const Eigen::Index n = 12;
   const double sigma = 0.01;
   Observations obs = noisy_observations(9011, n, sigma);
@@ -180,7 +180,7 @@ TEST(Snoop, FailsInsteadOfRemovingMostOfTheControl) {
 // Four points with a blunder: removing one would leave 3 * 3 - 7 = 2 redundant observations,
 // too few to tell the next "blunder" from noise. Snooping fails rather than answer with the
 // rejected point kept.
-TEST(Snoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
+TEST(RobustSnoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
   const Eigen::Index n = 4;
   const double sigma = 0.01;
   Observations obs = noisy_observations(9012, n, sigma);
@@ -202,7 +202,7 @@ TEST(Snoop, FailsWhenARemovalWouldLeaveTooLittleRedundancy) {
 
 // Noise-free data with one blunder b at point k: without point k the fit is exact, so k's
 // leave-one-out residual is b itself, to rounding.
-TEST(LeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {
+TEST(RobustLeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {
   std::mt19937_64 rng(9005);
   const Scene sc = make_scene(rng, 10);
   Observations obs;
@@ -224,7 +224,7 @@ TEST(LeaveOneOut, ResidualOfTheBlunderIsTheBlunder) {
 // Known answer of linear least squares: the deleted residual of point i is Q_vv,ii^-1 v_i (the
 // 3x3 block of the redundancy matrix, isotropic unit weights). The nonlinearity of the rotation
 // changes it by ~noise/extent, so 1e-3 relative.
-TEST(LeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
+TEST(RobustLeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
   std::mt19937_64 rng(9006);
   const Eigen::Index n = 12;
   const Scene sc = make_scene(rng, n, 1.0);
@@ -256,7 +256,7 @@ TEST(LeaveOneOut, MatchesTheRedundancyMatrixPrediction) {
   }
 }
 
-TEST(LeaveOneOut, TooFewPointsIsReported) {
+TEST(RobustLeaveOneOut, TooFewPointsIsReported) {
   std::mt19937_64 rng(9007);
   const Scene sc = make_scene(rng, 3);
   Observations obs;
