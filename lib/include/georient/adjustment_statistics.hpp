@@ -1,12 +1,12 @@
 // georient: precision and blunder statistics of a least-squares absolute orientation.
 //
-// Model (the convention of transform.hpp), for control points i = 1..n:
+// Model (the convention of transform.hpp), for corresponding points i = 1..n:
 //
 //     target_i = s R source_i + t + e_i,   e_i ~ N(0, C_i),
 //     C_i = Sigma_target_i + (sR) Sigma_source_i (sR)^T      (errors in both sets, see refine.hpp)
 //
-// (for the affine model A replaces sR). Sigma_target_i is the full 3x3 a-priori covariance of
-// control point i in m^2 (or I / w_i for a scalar weight w_i in 1/m^2); Sigma_source_i is optional.
+// (for the affine type A replaces sR). Sigma_target_i is the full 3x3 a-priori covariance of
+// target point i in m^2 (or I / w_i for a scalar weight w_i in 1/m^2); Sigma_source_i is optional.
 // Linearised at the estimate, with the parameter increments
 //
 //     x = (omega_x, omega_y, omega_z, dT0_x, dT0_y, dT0_z, dlog s)        similarity (u = 7)
@@ -42,8 +42,8 @@
 // estimate); for survey geometries the nonlinearity is below 1e-6 relative.
 //
 // Failure modes: too few points for the redundancy (r <= 0) or a singular normal matrix (collinear
-// control) give `ok() == false` with a reason; a non-positive-definite covariance throws Error.
-// Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
+// target points) give `ok() == false` with a reason; a non-positive-definite covariance throws
+// Error. Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>

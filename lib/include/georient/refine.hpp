@@ -6,7 +6,7 @@
 //     F = 1/2 sum_i rho( | L_i^-1 (target_i - s R source_i - t) |^2 ),  C_i = L_i L_i^T,     (1)
 //
 // starting from a closed-form Estimate (closed_form.hpp) or any transform.
-//   * C_i = Sigma_target_i (full 3x3 control covariance, or I / w_i for a scalar weight): the
+//   * C_i = Sigma_target_i (full 3x3 target covariance, or I / w_i for a scalar weight): the
 //     Gauss-Markov weighted least squares. Whitening by the Cholesky factor: |L^-1 e|^2 = e^T C^-1
 //     e.
 //   * With source covariances Sigma_source_i, C_i = Sigma_target_i + (sR) Sigma_source_i (sR)^T is

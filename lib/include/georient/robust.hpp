@@ -1,7 +1,8 @@
 // georient: gross errors — RANSAC, data snooping and leave-one-out.
 //
 // Model (the convention of transform.hpp): target_i = s R source_i + t for the inliers; a
-// mislabelled control point (wrong target for a model point) is an outlier of arbitrary size.
+// mislabelled correspondence (wrong target for a source point: a control point under the wrong
+// id) is an outlier of arbitrary size.
 //
 //  * ransac(): LO-RANSAC (Chum, Matas, Kittler, "Locally optimized RANSAC", DAGM 2003) on the
 //    minimal closed form — georient::solve(method) on minimum_points(method) random
@@ -18,7 +19,7 @@
 //    Limits (SnoopOptions): snooping FAILS, with a reason saying the correspondences are probably
 //    wrong, when the test still rejects after removing a fifth of the points, or when a removal
 //    would leave a redundancy below 3; it never answers ok() with a rejected point left in.
-//  * leave_one_out(): each control point's residual target_i - T_(-i)(source_i) with T_(-i) the
+//  * leave_one_out(): each point's residual target_i - T_(-i)(source_i) with T_(-i) the
 //    closed form fitted without point i: the prediction error of that point, as a check point.
 //
 // Failure: too few points or data that cannot determine a transform give a result with
@@ -49,7 +50,7 @@ struct RansacOptions {
   bool local_optimization = true;  ///< LO step on every new best sample
   std::uint64_t seed = 42;         ///< std::mt19937_64 seed
   bool refine_inliers = true;      ///< run refine() on the final inliers
-  RefineOptions refine;            ///< options of that refinement (model kSimilarity by default)
+  RefineOptions refine;            ///< options of that refinement (type kSimilarity by default)
 };
 
 /// The result of ransac().
@@ -75,12 +76,12 @@ RansacResult ransac(const Observations& observations, const RansacOptions& optio
 /// Options of snoop(). Fields carry their defaults.
 struct SnoopOptions {
   Method method = Method::kArunSvd;         ///< closed form that starts each adjustment
-  SolveOptions solve{ScaleMode::kUmeyama};  ///< its options (scale mode to match refine.model)
-  RefineOptions refine;   ///< model, loss must be kSquared; statistics options inside
+  SolveOptions solve{ScaleMode::kUmeyama};  ///< its options (scale mode to match refine.type)
+  RefineOptions refine;   ///< type; loss must be kSquared; statistics options inside
   int max_removals = -1;  ///< -1: until the test accepts or a limit below stops it
   /// Snooping fails (not ok()) rather than remove more than this fraction of the points it
   /// started with (rounded down): Baarda's test localises one blunder at a time among mostly good
-  /// points; when a fifth of the control looks wrong, the correspondences (ids) are the likely
+  /// points; when a fifth of the points looks wrong, the correspondences (ids) are the likely
   /// fault, and RANSAC (ransac()) is the tool for many outliers. Values in [0, 1].
   double max_removed_fraction = 0.2;
   /// Snooping fails rather than remove a point when the adjustment without it would have a

@@ -47,9 +47,9 @@ void whiten_by_cholesky(const Eigen::Matrix<T, 3, 3>& c, const Eigen::Matrix<T, 
 //
 // Plain weighting: C = Sigma_target (or I / w) is fixed and L^-1 is precomputed.
 // Errors in variables: C = Sigma_target + F Sigma_source F^T for the current linear part F of the
-// model (s Q for a similarity, A for an affine map), the covariance of e when the model point is
-// also observed with error (first order, exact because the model is linear in the true model
-// point); L is formed from the parameters on every evaluation.
+// transform (s Q for a similarity, A for an affine map), the covariance of e when the source point
+// is also observed with error (first order, exact because the observation equation is linear in
+// the true source point); L is formed from the parameters on every evaluation.
 class WeightedPair {
  public:
   WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
@@ -88,7 +88,7 @@ class WeightedPair {
   Eigen::Matrix3d source_covariance_ = Eigen::Matrix3d::Zero();
 };
 
-// Residual of one control point for the rigid and similarity models.
+// Residual of one correspondence for the rigid and similarity types.
 //
 // With the shifted coordinates p' = D (source - p0) and q' = target - q0 (refine.hpp), where
 // D = I for a proper start and D = diag(1, 1, -1) inside a reflection, the model is
@@ -128,7 +128,7 @@ class SimilarityResidual : public WeightedPair {
   }
 };
 
-// Residual of one control point for the affine model: with p' = source - p0, q' = target - q0,
+// Residual of one correspondence for the affine type: with p' = source - p0, q' = target - q0,
 //
 //     e = q' - A p' - d,     A row-major in a[9],
 //
@@ -182,7 +182,7 @@ Evaluation evaluate(ceres::Problem& problem) {
   for (std::size_t j = 0; j < gradient.size(); ++j) {
     ev.gradient_max_norm = std::max(ev.gradient_max_norm, std::fabs(gradient[j]));
     const double scale = std::sqrt(column_sq[j]) * residual_norm;
-    // A zero column is a constant parameter (the scale of the rigid model): nothing to certify.
+    // A zero column is a constant parameter (the scale of the rigid type): nothing to certify.
     if (scale > 0.0) {
       ev.relative_gradient = std::max(ev.relative_gradient, std::fabs(gradient[j]) / scale);
     }
@@ -311,7 +311,7 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
   }
   if (!affine) {
     problem.SetManifold(quaternion, new ceres::EigenQuaternionManifold);
-    // The rigid model holds the scale at the start's value (1 for every kFixed closed form).
+    // The rigid type holds the scale at the start's value (1 for every kFixed closed form).
     if (options.type == TransformType::kRigid) problem.SetParameterBlockConstant(&log_scale);
   }
 
@@ -392,7 +392,7 @@ RefineResult refine(const Observations& observations, const Estimate& start,
                 status_name(start.status) + ": " + start.reason + ")");
   }
   if (options.type == TransformType::kAffine || method_group(start.method) == Group::kGL3) {
-    // An affine start for a rigid/similarity model is projected inside refine_impl (SVD,
+    // An affine start for a rigid/similarity type is projected inside refine_impl (SVD,
     // |det|^1/3).
     return refine_impl(observations, start.affine.linear, start.affine.translation, options);
   }
