@@ -67,14 +67,15 @@ georient_module(georient_geodesy
 
 # Least-squares adjustment (Ceres), robust losses, the statistics of the adjustment.
 georient_module(georient_refine
-  SOURCES src/refine/adjustment_statistics.cpp src/refine/refine.cpp src/refine/robust.cpp
+  SOURCES src/refine/observations.cpp src/refine/adjustment_statistics.cpp src/refine/refine.cpp
+    src/refine/robust.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS Ceres::ceres)
 
 # The jobs behind the command line: solve, apply (clouds, coordinate files streamed).
 georient_module(georient_workflow
-  SOURCES src/workflow/workflow.cpp src/workflow/read_match.cpp src/workflow/fit_problem.cpp
-    src/workflow/solve_pipeline.cpp src/workflow/cloud_map.cpp src/workflow/apply_coordinates.cpp
-    src/workflow/pose_map.cpp
+  SOURCES src/workflow/workflow.cpp src/workflow/workflow_names.cpp src/workflow/read_match.cpp
+    src/workflow/fit_problem.cpp src/workflow/solve_pipeline.cpp src/workflow/cloud_map.cpp
+    src/workflow/apply_coordinates.cpp src/workflow/pose_map.cpp
   PUBLIC_DEPS georient_core georient_geodesy georient_io georient_refine
   PRIVATE_DEPS georient_text fmt::fmt nlohmann_json::nlohmann_json)
 

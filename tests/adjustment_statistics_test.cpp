@@ -26,7 +26,7 @@ using testing::random_rotation;
 
 // Table values: NIST/SEMATECH e-Handbook of Statistical Methods, §1.3.6.7.4 "Critical values of
 // the chi-square distribution" (3 decimals, so the tolerance is half a unit of the last decimal).
-TEST(Distributions, ChiSquareQuantilesMatchTheNistTable) {
+TEST(AdjustmentStatisticsDistributions, ChiSquareQuantilesMatchTheNistTable) {
   struct Row {
     double k, p, value;
   };
@@ -47,7 +47,7 @@ TEST(Distributions, ChiSquareQuantilesMatchTheNistTable) {
 
 // Normal quantiles to 15 digits: Abramowitz & Stegun, Table 26.5 / the standard values
 // z(0.975) = 1.959963984540054, z(0.995) = 2.575829303548901, z(0.9995) = 3.290526731491926.
-TEST(Distributions, NormalQuantilesKnownValues) {
+TEST(AdjustmentStatisticsDistributions, NormalQuantilesKnownValues) {
   EXPECT_NEAR(normal_quantile(0.975), 1.959963984540054, 1e-12);
   EXPECT_NEAR(normal_quantile(0.995), 2.575829303548901, 1e-12);
   EXPECT_NEAR(normal_quantile(0.9995), 3.290526731491926, 1e-12);
@@ -61,7 +61,7 @@ TEST(Distributions, NormalQuantilesKnownValues) {
 
 // Closed-form special cases of the incomplete gamma function: P(1, x) = 1 - e^-x,
 // P(1/2, x) = erf(sqrt x) (so chi^2_1 is the square of a normal), chi^2_2 cdf = 1 - e^-x/2.
-TEST(Distributions, IncompleteGammaSpecialCases) {
+TEST(AdjustmentStatisticsDistributions, IncompleteGammaSpecialCases) {
   for (double x : {1e-8, 0.01, 0.5, 1.0, 2.0, 5.0, 20.0, 60.0}) {
     SCOPED_TRACE(x);
     EXPECT_NEAR(regularized_gamma_p(1.0, x), -std::expm1(-x), 1e-14);
@@ -105,9 +105,9 @@ Eigen::Matrix3d random_covariance(std::mt19937_64& rng, double lo, double hi) {
   return g * sd.cwiseAbs2().asDiagonal() * g.transpose();
 }
 
-AdjustedTransform adjusted(const SimilarityTransform& s, TransformModel model) {
+AdjustedTransform adjusted(const SimilarityTransform& s, TransformType model) {
   AdjustedTransform t;
-  t.model = model;
+  t.type = model;
   t.similarity = s;
   t.affine = AffineTransform(s);
   return t;
@@ -119,14 +119,14 @@ AdjustedTransform adjusted(const SimilarityTransform& s, TransformModel model) {
 // the translation is uncorrelated with rotation and scale, so sd(T0) = sigma / sqrt(n) exactly,
 // and sd(log s) = sigma / (s sqrt(sum |p_i - p0|^2)) (the columns of omega and log s are
 // orthogonal: (a x e_k) . a = 0).
-TEST(Precision, IsotropicKnownAnswers) {
+TEST(AdjustmentStatisticsPrecision, IsotropicKnownAnswers) {
   std::mt19937_64 rng(8001);
   Scene sc = make_scene(rng, 16);
   const double sigma = 0.02;
   sc.obs.weights = Eigen::VectorXd::Constant(16, 1.0 / (sigma * sigma));
   const AdjustmentStatistics st =
-      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformModel::kSimilarity));
-  ASSERT_TRUE(st.usable) << st.reason;
+      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
+  ASSERT_TRUE(st.ok()) << st.reason;
   EXPECT_EQ(st.redundancy, 3 * 16 - 7);
   for (int k = 3; k < 6; ++k) EXPECT_NEAR(st.parameter_sd_a_priori[k], sigma / 4.0, 1e-15);
   const Eigen::Vector3d p0 = sc.obs.source.rowwise().mean();
@@ -142,7 +142,7 @@ TEST(Precision, IsotropicKnownAnswers) {
 // The cofactor matrix equals (J^T P J)^-1 with J by central differences of the residuals with
 // respect to the documented parameters (rotation about the target axes, T0, log s) — an
 // independent check of the analytic design matrix, with full correlated covariances.
-TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
+TEST(AdjustmentStatisticsPrecision, CofactorMatchesFiniteDifferenceJacobian) {
   std::mt19937_64 rng(8002);
   Scene sc = make_scene(rng, 9);
   for (Eigen::Index i = 0; i < 9; ++i) {
@@ -150,11 +150,11 @@ TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
   }
   sc.obs.source_covariances.assign(9, Eigen::Matrix3d::Zero());
   sc.obs.source_covariances[2] = random_covariance(rng, 0.01, 0.02);  // one EIV point
-  for (TransformModel model : {TransformModel::kRigid, TransformModel::kSimilarity}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model : {TransformType::kRigid, TransformType::kSimilarity}) {
+    SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     const int u = parameter_count(model);
     const Eigen::Vector3d p0 = st.source_reference;
     auto model_points = [&](const Eigen::VectorXd& x) {
@@ -190,19 +190,19 @@ TEST(Precision, CofactorMatchesFiniteDifferenceJacobian) {
 }
 
 // Property: redundancy numbers lie in [0, 3] per point and sum to r = 3n - u; every w is finite.
-TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
+TEST(AdjustmentStatisticsPrecision, RedundancyNumbersSumToTheRedundancy) {
   std::mt19937_64 rng(8003);
   Scene sc = make_scene(rng, 8);
   for (Eigen::Index i = 0; i < 8; ++i) {
     sc.obs.target_covariances.push_back(random_covariance(rng, 0.005, 0.05));
   }
   sc.obs.target = add_noise(rng, sc.obs.target, 0.01);
-  for (TransformModel model :
-       {TransformModel::kRigid, TransformModel::kSimilarity, TransformModel::kAffine}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model :
+       {TransformType::kRigid, TransformType::kSimilarity, TransformType::kAffine}) {
+    SCOPED_TRACE(transform_type_name(model));
     const AdjustmentStatistics st =
         compute_adjustment_statistics(sc.obs, adjusted(sc.truth, model));
-    ASSERT_TRUE(st.usable);
+    ASSERT_TRUE(st.ok());
     double sum = 0.0;
     for (const PointStatistics& p : st.points) {
       EXPECT_GE(p.redundancy_number, -1e-12);
@@ -215,12 +215,12 @@ TEST(Precision, RedundancyNumbersSumToTheRedundancy) {
   }
 }
 
-TEST(Precision, NotDeterminedIsAResultNotAnError) {
+TEST(AdjustmentStatisticsPrecision, NotDeterminedIsAResultNotAnError) {
   std::mt19937_64 rng(8004);
   Scene sc = make_scene(rng, 2);
   AdjustmentStatistics st =
-      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformModel::kSimilarity));
-  EXPECT_FALSE(st.usable);
+      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
+  EXPECT_FALSE(st.ok());
   EXPECT_NE(st.reason.find("redundancy"), std::string::npos);
   // Collinear control: rotation about the line is not determined.
   Scene line = make_scene(rng, 6);
@@ -228,12 +228,12 @@ TEST(Precision, NotDeterminedIsAResultNotAnError) {
     line.obs.source.col(i) = Eigen::Vector3d(1000, 2000, 100) + i * Eigen::Vector3d(10, 5, 1);
   }
   line.obs.target = line.truth.apply(line.obs.source);
-  st = compute_adjustment_statistics(line.obs, adjusted(line.truth, TransformModel::kRigid));
-  EXPECT_FALSE(st.usable);
+  st = compute_adjustment_statistics(line.obs, adjusted(line.truth, TransformType::kRigid));
+  EXPECT_FALSE(st.ok());
   // Caller bug: a covariance that is not positive definite.
   Scene bad = make_scene(rng, 5);
   bad.obs.target_covariances.assign(5, Eigen::Matrix3d::Zero());
-  EXPECT_THROW(compute_adjustment_statistics(bad.obs, adjusted(bad.truth, TransformModel::kRigid)),
+  EXPECT_THROW(compute_adjustment_statistics(bad.obs, adjusted(bad.truth, TransformType::kRigid)),
                Error);
 }
 
@@ -267,7 +267,7 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
   double variance_factor_sum = 0.0;
   int global_rejections = 0;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   for (int trial = 0; trial < trials; ++trial) {
     Observations obs = sc.obs;
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -279,7 +279,7 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
                                SolveOptions{ScaleMode::kUmeyama});
     ASSERT_TRUE(est.ok());
     const RefineResult res = refine(obs, est, options);
-    ASSERT_TRUE(res.usable && res.statistics && res.statistics->usable);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
     const AdjustmentStatistics& st = *res.statistics;
     const SimilarityTransform& e = res.transform.similarity;
     const Eigen::AngleAxisd da(e.rotation * sc.truth.rotation.transpose());
@@ -317,8 +317,8 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
   EXPECT_LE(global_rejections, 85);
 }
 
-TEST(Precision, CovarianceMatchesMonteCarlo) { monte_carlo(false, 8005); }
-TEST(Precision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true, 8006); }
+TEST(AdjustmentStatisticsPrecision, CovarianceMatchesMonteCarlo) { monte_carlo(false, 8005); }
+TEST(AdjustmentStatisticsPrecision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true, 8006); }
 
 // ---- Blunder tests ------------------------------------------------------------------------------
 
@@ -326,7 +326,7 @@ TEST(Precision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true
 // no more often than their significance. alpha0 = 0.01 here so that the counts are informative;
 // the binomial bound is the mean + 5 sd (the tests within one adjustment are slightly correlated,
 // which widens the spread a little but leaves the mean).
-TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
+TEST(AdjustmentStatisticsBlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
   const std::uint64_t seed = 8007;
   std::mt19937_64 rng(seed);
   const int trials = 400;
@@ -345,10 +345,10 @@ TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
     // Isotropic weights: the closed form is the least-squares optimum (refine_test certifies it).
     const Estimate est = solve(Method::kArunSvd, sc.obs.source, sc.obs.target, sc.obs.weights);
     const AdjustmentStatistics st = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), per_component);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), per_component);
     const AdjustmentStatistics st3 = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), per_point);
-    ASSERT_TRUE(st.usable);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), per_point);
+    ASSERT_TRUE(st.ok());
     for (const PointStatistics& p : st.points) {
       component_rejections += (p.w.cwiseAbs().array() > st.blunder_critical).count();
     }
@@ -370,7 +370,7 @@ TEST(BlunderTest, CleanDataFlagsAtTheSignificanceLevel) {
 
 // A 10-sigma blunder in the height of one control point: both tests flag that point, and it has
 // the largest statistic.
-TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
+TEST(AdjustmentStatisticsBlunderTest, FindsAPlantedTenSigmaBlunder) {
   std::mt19937_64 rng(8008);
   const Eigen::Index n = 20;
   const double sigma = 0.01;
@@ -383,8 +383,8 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
     StatisticsOptions options;
     options.blunder_test = test;
     const AdjustmentStatistics st = compute_adjustment_statistics(
-        sc.obs, adjusted(est.similarity, TransformModel::kRigid), options);
-    ASSERT_TRUE(st.usable);
+        sc.obs, adjusted(est.similarity, TransformType::kRigid), options);
+    ASSERT_TRUE(st.ok());
     EXPECT_EQ(st.worst_point, 13);
     EXPECT_TRUE(st.points[13].rejected);
     EXPECT_GT(st.points[13].w.cwiseAbs().maxCoeff(), 8.0);  // 10 sqrt(r_ij), r_ij ~ 0.9
@@ -395,9 +395,9 @@ TEST(BlunderTest, FindsAPlantedTenSigmaBlunder) {
 }
 
 // The advice follows the side on which the global test failed, and is silent when it passed.
-TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
+TEST(AdjustmentStatisticsGlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
   AdjustmentStatistics st;
-  st.usable = true;
+  st.reason.clear();  // ok()
   st.global_alpha = 0.05;
   st.chi2_lower = 10.0;
   st.chi2_upper = 30.0;
@@ -419,7 +419,7 @@ TEST(GlobalTestAdvice, SaysWhatAFailureMeansOnEachSide) {
   EXPECT_NE(low.find("smaller than the a-priori sigmas predict (sigma0 0.40 < 1)"),
             std::string::npos)
       << low;
-  st.usable = false;
+  st.reason = "no redundancy";  // not ok()
   EXPECT_EQ(global_test_advice(st), "");
 }
 

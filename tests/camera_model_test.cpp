@@ -369,7 +369,7 @@ TEST_F(CameraModelTest, RefusalsAndErrors) {
   std::mt19937_64 rng(8);
   CameraModel m = make_block(rng, {0, 0, 0});
   TransformFile affine;
-  affine.kind = TransformKind::kAffine;
+  affine.type = TransformType::kAffine;
   EXPECT_THROW(transform_camera_model(m, affine, Frame::local()), RequestError);
   TransformFile reflect;
   reflect.similarity.rotation = Eigen::Vector3d(1, 1, -1).asDiagonal();
@@ -462,7 +462,7 @@ TEST_F(CameraModelTest, CameraCentresSolveWithRansac) {
   q.fit_frame = FitFrameChoice::kControl;
   q.adjustment.ransac_threshold_m = 1.0;
   const SolveReport r = run_solve(q);
-  ASSERT_TRUE(r.ok()) << r.adjustment_error;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(r.rejected_ids(), std::vector<std::string>{"IMG_1003.JPG"});
   EXPECT_NEAR(r.final_similarity().scale, 23.5, 0.01);
   EXPECT_LT(rotation_angle_between(r.final_similarity().rotation, t.rotation), 1e-3);

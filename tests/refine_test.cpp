@@ -59,10 +59,10 @@ TEST(RefineCertificate, EveryClosedFormWithIsotropicWeights) {
       const Estimate est = solve(method, obs.source, obs.target, obs.weights, SolveOptions{scale});
       ASSERT_TRUE(est.ok()) << est.reason;
       RefineOptions options;
-      options.model = model_for(method, scale);
+      options.type = transform_type(method, scale);
       options.compute_statistics = false;
       const RefineResult res = refine(obs, est, options);
-      ASSERT_TRUE(res.usable) << res.reason;
+      ASSERT_TRUE(res.ok()) << res.reason;
       const OptimalityCertificate& c = res.certificate;
       const bool optimal = !is_affine_projection(method) && scale != ScaleMode::kHornSymmetric &&
                            est.status != Status::kReflection;
@@ -108,12 +108,12 @@ TEST(RefineCertificate, ReflectionsAreTheO3OptimumNotARigidOne) {
   obs.source = sc.source;
   obs.target = add_noise(rng, sc.clean_target, 0.05);
   RefineOptions options;
-  options.model = TransformModel::kRigid;
+  options.type = TransformType::kRigid;
   options.compute_statistics = false;
   const Estimate rigid_start = solve(Method::kArunSvd, obs.source, obs.target);
   ASSERT_TRUE(rigid_start.ok());
   const RefineResult rigid = refine(obs, rigid_start, options);
-  ASSERT_TRUE(rigid.usable);
+  ASSERT_TRUE(rigid.ok());
   int reflections = 0;
   for (Method method : all_methods()) {
     if (method_group(method) != Group::kO3) continue;
@@ -123,7 +123,7 @@ TEST(RefineCertificate, ReflectionsAreTheO3OptimumNotARigidOne) {
     if (est.status != Status::kReflection) continue;  // an O(3) projection may stay proper
     ++reflections;
     const RefineResult res = refine(obs, est, options);
-    ASSERT_TRUE(res.usable) << res.reason;
+    ASSERT_TRUE(res.ok()) << res.reason;
     EXPECT_TRUE(res.reflection);
     EXPECT_LT(res.transform.similarity.rotation.determinant(), 0.0);
     const double below_rigid = (rigid.certificate.final_cost - res.certificate.initial_cost) /
@@ -157,9 +157,9 @@ TEST(Refine, LargeCoordinatesLoseNothing) {
       Eigen::AngleAxisd(1e-3, Eigen::Vector3d(0.3, 0.5, 0.8).normalized()) * truth.rotation;
   start.scale *= 1.0001;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   const RefineResult res = refine(obs, start, options);
-  ASSERT_TRUE(res.usable) << res.reason;
+  ASSERT_TRUE(res.ok()) << res.reason;
   EXPECT_LT(res.residuals.cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_NEAR(res.transform.similarity.scale, truth.scale, 1e-12);
   EXPECT_LT(rotation_angle_between(res.transform.similarity.rotation, truth.rotation), 1e-12);
@@ -183,7 +183,7 @@ TEST(Refine, IsotropicCovarianceEqualsScalarWeights) {
   const Estimate est =
       solve(Method::kHornQuaternion, obs.source, obs.target, w, SolveOptions{ScaleMode::kUmeyama});
   const RefineResult res = refine(obs, est);
-  ASSERT_TRUE(res.usable);
+  ASSERT_TRUE(res.ok());
   EXPECT_LT(std::fabs(res.certificate.relative_cost_decrease), 1e-12);
   EXPECT_LT((res.transform.affine.translation - est.affine.translation).norm(), 1e-6);
 }
@@ -205,18 +205,18 @@ TEST(RefineErrorsInVariables, ZeroModelCovarianceIsThePlainAdjustment) {
   eiv.source_covariances.assign(eiv.size(), Eigen::Matrix3d::Zero());
   const Estimate est = solve(Method::kArunSvd, plain.source, plain.target,
                              plain.reference_weights(), SolveOptions{ScaleMode::kUmeyama});
-  for (TransformModel model : {TransformModel::kSimilarity, TransformModel::kAffine}) {
-    SCOPED_TRACE(transform_model_name(model));
+  for (TransformType model : {TransformType::kSimilarity, TransformType::kAffine}) {
+    SCOPED_TRACE(transform_type_name(model));
     RefineOptions options;
-    options.model = model;
+    options.type = model;
     const RefineResult a = refine(plain, est, options);
     const RefineResult b = refine(eiv, est, options);
-    ASSERT_TRUE(a.usable && b.usable);
+    ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_LT((a.transform.affine.linear - b.transform.affine.linear).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((a.transform.affine.translation - b.transform.affine.translation).norm(), 1e-7);
     EXPECT_NEAR(a.certificate.final_cost, b.certificate.final_cost,
                 1e-10 * a.certificate.final_cost);
-    ASSERT_TRUE(a.statistics && b.statistics && a.statistics->usable);
+    ASSERT_TRUE(a.statistics && b.statistics && a.statistics->ok());
     EXPECT_NEAR(a.statistics->variance_factor, b.statistics->variance_factor,
                 1e-9 * a.statistics->variance_factor);
   }
@@ -238,7 +238,7 @@ TEST(RefineErrorsInVariables, EqualErrorsInBothSetsGiveASymmetricEstimate) {
   inv.target = fwd.source;
   inv.target_covariances = fwd.target_covariances;
   RefineOptions options;
-  options.model = TransformModel::kSimilarity;
+  options.type = TransformType::kSimilarity;
   options.compute_statistics = false;
   auto run = [&](Observations o, bool eiv) {
     if (eiv) o.source_covariances = o.target_covariances;
@@ -248,7 +248,7 @@ TEST(RefineErrorsInVariables, EqualErrorsInBothSetsGiveASymmetricEstimate) {
   };
   const RefineResult f = run(fwd, true);
   const RefineResult b = run(inv, true);
-  ASSERT_TRUE(f.usable && b.usable);
+  ASSERT_TRUE(f.ok() && b.ok());
   const SimilarityTransform round_trip = b.transform.similarity * f.transform.similarity;
   // Tolerances: the scale's standard deviation is ~5e-3 here; a minimiser that compares rounded
   // costs resolves parameters to ~sqrt(eps) of that, so 1e-8 is 2e-6 sigma — while the plain
@@ -284,7 +284,7 @@ TEST(Refine, RobustLossesResistABlunder) {
   for (LossType loss : {LossType::kHuber, LossType::kCauchy}) {
     options.loss = {loss, 0.05};
     const RefineResult robust = refine(obs, est, options);
-    ASSERT_TRUE(robust.usable);
+    ASSERT_TRUE(robust.ok());
     std::printf("[robust] loss %d: max error %.4f m, plain %.4f m\n", static_cast<int>(loss),
                 error_at_points(robust), error_at_points(plain));
     EXPECT_LT(error_at_points(robust), 0.04);
@@ -326,7 +326,7 @@ TEST(Refine, CovarianceWeightingBeatsIsotropicWhenSigmaUpIsTenTimesHorizontal) {
     RefineOptions options;
     options.compute_statistics = false;
     const RefineResult weighted = refine(obs, iso, options);
-    ASSERT_TRUE(weighted.usable);
+    ASSERT_TRUE(weighted.ok());
     auto rms_error = [&](const Eigen::Matrix3Xd& est_points, int rows) {
       return std::sqrt((est_points - sc.clean_target).topRows(rows).colwise().squaredNorm().mean());
     };
@@ -359,12 +359,22 @@ TEST(Refine, FailureModes) {
   few.weights = Eigen::VectorXd::Zero(6);
   few.weights.head(2).setOnes();
   const RefineResult r = refine(few, est);
-  EXPECT_FALSE(r.usable);
+  EXPECT_FALSE(r.ok());
   EXPECT_NE(r.reason.find("too few"), std::string::npos);
+  // The result idiom: reason empty exactly when ok; a default result is not ok.
+  EXPECT_FALSE(RefineResult().ok());
+  EXPECT_EQ(RefineResult().reason, "not computed");
+  const RefineResult good = refine(obs, est);
+  ASSERT_TRUE(good.ok()) << good.reason;
+  EXPECT_TRUE(good.reason.empty());
+  EXPECT_NE(good.summary.find("refined (similarity"), std::string::npos) << good.summary;
+  ASSERT_TRUE(good.statistics.has_value());
+  EXPECT_TRUE(good.statistics->ok() && good.statistics->reason.empty());
+  EXPECT_FALSE(AdjustmentStatistics().ok());
   // Non-finite coordinate of a used point.
   Observations nan = obs;
   nan.target(1, 3) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(refine(nan, est).usable);
+  EXPECT_FALSE(refine(nan, est).ok());
   // Caller bugs throw.
   Observations mismatched = obs;
   mismatched.target.conservativeResize(3, 5);
@@ -373,7 +383,7 @@ TEST(Refine, FailureModes) {
   bad.status = Status::kCollinear;
   EXPECT_THROW(refine(obs, bad), Error);
   RefineOptions rigid;
-  rigid.model = TransformModel::kRigid;
+  rigid.type = TransformType::kRigid;
   EXPECT_THROW(refine(obs, est.affine, rigid), Error);
   Observations negative = obs;
   negative.weights = -Eigen::VectorXd::Ones(6);

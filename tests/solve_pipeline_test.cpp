@@ -80,7 +80,7 @@ TEST_F(SolvePipeline, RequestErrorsWinOverAMissingFile) {
   }
   {
     SolveRequest r = q;
-    r.kind = TransformKind::kAffine;
+    r.transform_type = TransformType::kAffine;
     r.method = Method::kArunSvd;
     EXPECT_ERROR_WITH(run_solve(r), "--kind affine needs --method affine");
   }

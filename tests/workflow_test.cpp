@@ -31,7 +31,7 @@ Eigen::Vector3d truth_ecef(const Eigen::Vector3d& model) {
 
 // The fitted map model -> ECEF.
 Eigen::Vector3d fitted_ecef(const SolveReport& r, const Eigen::Vector3d& model) {
-  return to_ecef(r.fit_frame, r.fit_from_model() * model);
+  return to_ecef(r.fit_frame, r.fit_from_source() * model);
 }
 
 SolveRequest sample_request(const std::string& control, const Frame& frame) {
@@ -138,7 +138,7 @@ TEST(Workflow, WeightsFromSigmasAndAffine) {
     EXPECT_NEAR(p.weight, p.check ? 0.0 : 3.0 / (2 * 0.008 * 0.008 + 0.015 * 0.015), 1e-6);
   }
   q.weighting = Weighting::kUnit;
-  q.kind = TransformKind::kAffine;
+  q.transform_type = TransformType::kAffine;
   const SolveReport a = run_solve(q);
   ASSERT_TRUE(a.ok()) << a.estimate.reason;
   EXPECT_EQ(a.method, Method::kAffine);
@@ -158,7 +158,7 @@ TEST(Workflow, BadRequestsAreErrors) {
     EXPECT_NE(std::string(e.what()).find("check point 'NOPE'"), std::string::npos) << e.what();
   }
   q = sample_request("control_geodetic.csv", Frame::geodetic());
-  q.kind = TransformKind::kAffine;
+  q.transform_type = TransformType::kAffine;
   q.method = Method::kArunSvd;
   EXPECT_THROW(run_solve(q), Error);
   q = sample_request("control_ecef.csv", Frame::local());
@@ -205,11 +205,30 @@ TEST(Workflow, LargeJobsAreNotCertifiedAndSayWhy) {
   EXPECT_TRUE(run_solve(q).certificate.has_value());
 }
 
+// The result idiom on the job: reason empty exactly when ok; a closed form that cannot determine
+// the transform gives "<status>: <reason>", and no adjustment error.
+TEST(Workflow, ReportReasonIsEmptyExactlyWhenOk) {
+  SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
+  const SolveReport good = run_solve(q);
+  ASSERT_TRUE(good.ok()) << good.reason;
+  EXPECT_TRUE(good.reason.empty());
+  EXPECT_EQ(good.estimate.message(), "unique solution");
+  q.check_ids = {"GCP03", "GCP04", "GCP05", "GCP06", "GCP07", "GCP08", "GCP09",
+                 "GCP10", "GCP11", "GCP12", "CP1",   "CP2",   "CP3"};  // 2 control points left
+  const SolveReport two = run_solve(q);
+  EXPECT_FALSE(two.ok());
+  EXPECT_EQ(two.estimate.status, Status::kTooFewPoints);
+  EXPECT_EQ(two.reason, "too_few_points: " + two.estimate.reason);
+  EXPECT_FALSE(two.estimate.reason.empty());
+  EXPECT_EQ(two.adjustment_error(), "");
+}
+
 TEST(Workflow, TheFinalFitIsWhatTheReportAndTheTransformFileDescribe) {
   SolveRequest q = sample_request("control_geodetic.csv", Frame::geodetic());
   q.adjustment.snoop = true;
   const SolveReport r = run_solve(q);
-  ASSERT_TRUE(r.ok()) << r.adjustment_error;
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_TRUE(r.reason.empty() && r.adjustment_error().empty());
   EXPECT_EQ(r.fitted_count(), 11);
   EXPECT_EQ(r.rejected_ids(), std::vector<std::string>{"GCP07"});
   // Diagnostics: of the 11 kept points; the closed form's own (12 points) stay in `estimate`.

@@ -1,12 +1,12 @@
 // georient: precision and blunder statistics of a least-squares absolute orientation.
 //
-// Model (the convention of transform.hpp), for control points i = 1..n:
+// Model (the convention of transform.hpp), for corresponding points i = 1..n:
 //
 //     target_i = s R source_i + t + e_i,   e_i ~ N(0, C_i),
 //     C_i = Sigma_target_i + (sR) Sigma_source_i (sR)^T      (errors in both sets, see refine.hpp)
 //
-// (for the affine model A replaces sR). Sigma_target_i is the full 3x3 a-priori covariance of
-// control point i in m^2 (or I / w_i for a scalar weight w_i in 1/m^2); Sigma_source_i is optional.
+// (for the affine type A replaces sR). Sigma_target_i is the full 3x3 a-priori covariance of
+// target point i in m^2 (or I / w_i for a scalar weight w_i in 1/m^2); Sigma_source_i is optional.
 // Linearised at the estimate, with the parameter increments
 //
 //     x = (omega_x, omega_y, omega_z, dT0_x, dT0_y, dT0_z, dlog s)        similarity (u = 7)
@@ -42,68 +42,23 @@
 // estimate); for survey geometries the nonlinearity is below 1e-6 relative.
 //
 // Failure modes: too few points for the redundancy (r <= 0) or a singular normal matrix (collinear
-// control) give `usable == false` with a reason; a non-positive-definite covariance throws Error.
-// Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
+// target points) give `ok() == false` with a reason; a non-positive-definite covariance throws
+// Error. Layer: refine (target georient_refine, sources in lib/src/refine/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "georient/observations.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
 
-/// The transform group that is adjusted.
-enum class TransformModel {
-  kRigid,       ///< R, t (6 parameters); the scale is held at the start's value (normally 1)
-  kSimilarity,  ///< s, R, t (7 parameters)
-  kAffine,      ///< A, t (12 parameters)
-};
-
-/// Stable lower-case name: "rigid", "similarity", "affine".
-const char* transform_model_name(TransformModel model);
-/// Number of parameters u of the model: 6, 7, 12.
-int parameter_count(TransformModel model);
-
-/// Corresponding points with their a-priori precision. Points are columns; the vectors of
-/// covariances are either empty or hold one matrix per point.
-struct Observations {
-  Eigen::Matrix3Xd source;  ///< model points p_i (any frame, any magnitude)
-  Eigen::Matrix3Xd target;  ///< control points q_i (metres)
-  /// Scalar weights w_i in 1/m^2; empty means 1 for every point. Without target covariances
-  /// w_i = 1 / sigma_i^2 (isotropic). With them, C_i = Sigma_target_i / w_i (so 1 keeps the
-  /// covariance). A zero weight excludes the point (its residual is still reported).
-  Eigen::VectorXd weights;
-  /// Full 3x3 a-priori covariance of each control point in m^2 (symmetric positive definite).
-  std::vector<Eigen::Matrix3d> target_covariances;
-  /// Optional 3x3 covariance of each model point, in source units^2 (positive semi-definite; zero
-  /// means an error-free model point). Makes the adjustment errors-in-variables.
-  std::vector<Eigen::Matrix3d> source_covariances;
-
-  Eigen::Index size() const { return source.cols(); }
-  /// Throws Error on mismatched sizes, negative weights or non-symmetric covariances.
-  void validate() const;
-  /// True when point i takes part (no weights given, or w_i > 0).
-  bool used(Eigen::Index i) const;
-  /// The a-priori covariance of target_i - s R source_i - t for the linear part `linear` (sR or A):
-  /// Sigma_target_i + linear Sigma_source_i linear^T.
-  Eigen::Matrix3d residual_covariance(Eigen::Index i, const Eigen::Matrix3d& linear) const;
-  /// Weights of the reference points p0, q0: 3 w_i / tr(Sigma_target_i) (= w_i without
-  /// covariances), 0 for an unused point.
-  Eigen::VectorXd reference_weights() const;
-  /// The observations with only the points whose mask entry is true.
-  Observations subset(const std::vector<bool>& mask) const;
-};
-
-/// Weighted centroid sum w_i x_i / sum w_i, summed as offsets from the first point with w_i > 0
-/// (no loss for coordinates of any magnitude). Zero when no weight is positive.
-Eigen::Vector3d weighted_centroid(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& weights);
-
-/// A transform in the form any model can use: the affine map target = linear * source + t, and
-/// the similarity parts when the model is rigid or similar.
+/// A transform in the form any transform type can use: the affine map target = linear * source +
+/// t, and the similarity parts when the type is rigid or similarity.
 struct AdjustedTransform {
-  TransformModel model = TransformModel::kSimilarity;
+  TransformType type = TransformType::kSimilarity;
   SimilarityTransform similarity;  ///< valid for kRigid / kSimilarity
   AffineTransform affine;          ///< always valid (= similarity for kRigid / kSimilarity)
 };
@@ -142,17 +97,19 @@ struct StatisticsOptions {
 
 /// The precision report.
 struct AdjustmentStatistics {
-  bool usable = false;
-  std::string reason;
-  TransformModel model = TransformModel::kSimilarity;
-  Eigen::Index num_points = 0;        ///< points used, n
-  Eigen::Index num_observations = 0;  ///< 3n
-  int num_parameters = 0;             ///< u
-  Eigen::Index redundancy = 0;        ///< r = 3n - u
-  double weighted_square_sum = 0.0;   ///< Omega = v^T P v
-  double variance_factor = 0.0;       ///< sigma0^2 = Omega / r
-  double sigma0 = 0.0;                ///< sqrt(sigma0^2)
-  double rms_residual = 0.0;          ///< sqrt(sum |v_i|^2 / n), metres
+  /// Why the result is not ok; empty exactly when it is ok. A default-constructed result is not
+  /// ok ("not computed").
+  std::string reason = "not computed";
+  bool ok() const { return reason.empty(); }
+  TransformType type = TransformType::kSimilarity;  ///< the adjusted parameters
+  Eigen::Index num_points = 0;                      ///< points used, n
+  Eigen::Index num_observations = 0;                ///< 3n
+  int num_parameters = 0;                           ///< u
+  Eigen::Index redundancy = 0;                      ///< r = 3n - u
+  double weighted_square_sum = 0.0;                 ///< Omega = v^T P v
+  double variance_factor = 0.0;                     ///< sigma0^2 = Omega / r
+  double sigma0 = 0.0;                              ///< sqrt(sigma0^2)
+  double rms_residual = 0.0;                        ///< sqrt(sum |v_i|^2 / n), metres
 
   /// Global test: Omega ~ chi^2(r); passes when lower <= Omega <= upper (two-sided, global_alpha).
   double global_alpha = 0.05;

@@ -48,7 +48,8 @@ enum class FitFrameChoice {
   kControl,  ///< the control frame's own coordinates (UTM: the grid, distortions and all)
 };
 
-/// "auto", "enu", "ecef", "control"; and the inverse (std::nullopt when unknown).
+/// The name table (names.hpp): "auto", "enu", "ecef", "control" (`--fit-frame`, the manifest).
+EnumNames<FitFrameChoice> fit_frame_choice_names();
 const char* fit_frame_choice_name(FitFrameChoice choice);
 std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name);
 
@@ -60,6 +61,12 @@ enum class Weighting {
   kSigma,  ///< w = 1 / mean variance, mean variance = trace(covariance) / 3 of the control
            ///< point's sigmas (metres); a control point without sigmas is an Error
 };
+
+/// The name table (names.hpp): "unit", "sigma" (`--weights`, the manifest). What weighted a
+/// finished fit, which may be "covariance", is weighting_name(const SolveReport&) below.
+EnumNames<Weighting> weighting_names();
+const char* weighting_name(Weighting weighting);
+std::optional<Weighting> weighting_from_name(std::string_view name);
 
 /// What to do beyond the closed form (all off by default). Precision and blunder tests need
 /// a-priori sigmas: from the control file's sigma columns, or `apriori_sigma_m`.
@@ -91,7 +98,7 @@ struct SolveRequest {
   ReadOptions model_read;
   ReadOptions control_read;
   FitFrameChoice fit_frame = FitFrameChoice::kAuto;
-  TransformKind kind = TransformKind::kSimilarity;
+  TransformType transform_type = TransformType::kSimilarity;  ///< `--kind`
   /// The closed form; std::nullopt picks arun_svd for rigid/similarity and affine for affine.
   std::optional<Method> method;
   /// Scale estimator for a similarity (ignored otherwise).
@@ -157,7 +164,7 @@ ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool chec
 
 /// The result of a solve job.
 ///
-/// The FINAL transform (fit_from_model(), final_similarity()) is the one every residual, RMS,
+/// The FINAL transform (fit_from_source(), final_similarity()) is the one every residual, RMS,
 /// map and the transform file use: the adjustment's when one ran, else the closed form. With an
 /// adjustment the closed form `estimate` is only its initial estimate, computed on all control
 /// points (the ones RANSAC or snooping rejected later included).
@@ -208,12 +215,13 @@ struct SolveReport {
   ResidualSummary check_summary;
   std::vector<std::string> only_in_model;  ///< ids without a partner (listed, not used)
   std::vector<std::string> only_in_control;
-  /// The final map model -> fit frame: the refined transform when a refinement ran, else the
-  /// closed form (affine for an affine fit; else the similarity).
-  AffineTransform fit_from_model() const {
+  /// The final map source (the model) -> fit frame: the refined transform when a refinement ran,
+  /// else the closed form (affine for an affine fit; else the similarity). The same map as the
+  /// transform file's TransformFile::fit_from_source().
+  AffineTransform fit_from_source() const {
     return refinement ? refinement->transform.affine : estimate.affine;
   }
-  /// The final similarity (rigid/similarity kinds).
+  /// The final similarity (rigid/similarity types).
   SimilarityTransform final_similarity() const {
     return refinement ? refinement->transform.similarity : estimate.similarity;
   }
@@ -225,9 +233,13 @@ struct SolveReport {
   int fitted_count() const;
   std::vector<std::string> rejected_ids() const;
   /// A usable closed form, and a usable adjustment when one was asked for.
-  bool ok() const { return estimate.ok() && adjustment_error.empty(); }
-  /// Why the requested adjustment failed (empty when none was asked or it worked).
-  std::string adjustment_error;
+  bool ok() const { return estimate.ok() && reason.empty(); }
+  /// Why the job is not ok; empty when it is: "<status>: <reason>" of the closed form, or with
+  /// a usable closed form why the requested adjustment failed ("refinement: ...", "RANSAC: ...",
+  /// "data snooping: ...": the JSON report's `adjustment_error`).
+  std::string reason;
+  /// The adjustment's part of `reason` (empty when the closed form failed or all is ok).
+  std::string adjustment_error() const { return estimate.ok() ? reason : std::string(); }
 };
 
 /// Runs the solve job. Throws georient::Error for unreadable or inconsistent input; errors of

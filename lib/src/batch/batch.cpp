@@ -34,6 +34,12 @@
 namespace georient {
 namespace {
 
+constexpr NameEntry<JobState> kJobStateNames[] = {
+    {JobState::kSolved, "solved"},
+    {JobState::kUndetermined, "undetermined"},
+    {JobState::kError, "error"},
+};
+
 namespace fs = std::filesystem;
 
 JobResult result_from_report(const SolveReport& report) {
@@ -48,7 +54,7 @@ JobResult result_from_report(const SolveReport& report) {
     r.largest = report.control_summary.largest;
     r.check_rms_3d = report.check_summary.rms_3d;
   }
-  if (report.estimate.status != Status::kOk) r.message = report.estimate.reason;
+  if (report.estimate.status != Status::kOk) r.message = report.estimate.message();
   return r;
 }
 
@@ -81,16 +87,10 @@ std::string read_whole_file(const std::string& path) {
 
 }  // namespace
 
-const char* job_state_name(JobState state) {
-  switch (state) {
-    case JobState::kSolved:
-      return "solved";
-    case JobState::kUndetermined:
-      return "undetermined";
-    case JobState::kError:
-      return "error";
-  }
-  return "error";
+EnumNames<JobState> job_state_names() { return names(kJobStateNames); }
+const char* job_state_name(JobState state) { return job_state_names().name(state); }
+std::optional<JobState> job_state_from_name(std::string_view name) {
+  return job_state_names().from_name(name);
 }
 
 std::size_t BatchResult::count(JobState state) const {

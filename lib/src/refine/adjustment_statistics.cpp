@@ -96,126 +96,6 @@ double bisect_increasing(F f, double target, double lo, double hi) {
 
 }  // namespace
 
-const char* transform_model_name(TransformModel model) {
-  switch (model) {
-    case TransformModel::kRigid:
-      return "rigid";
-    case TransformModel::kSimilarity:
-      return "similarity";
-    case TransformModel::kAffine:
-      return "affine";
-  }
-  return "unknown";
-}
-
-int parameter_count(TransformModel model) {
-  switch (model) {
-    case TransformModel::kRigid:
-      return 6;
-    case TransformModel::kSimilarity:
-      return 7;
-    case TransformModel::kAffine:
-      return 12;
-  }
-  return 0;
-}
-
-void Observations::validate() const {
-  const Eigen::Index n = source.cols();
-  if (target.cols() != n) {
-    throw Error("Observations: " + std::to_string(n) + " source points but " +
-                std::to_string(target.cols()) + " target points");
-  }
-  if (weights.size() != 0 && weights.size() != n) {
-    throw Error("Observations: " + std::to_string(weights.size()) + " weights for " +
-                std::to_string(n) + " points");
-  }
-  for (Eigen::Index i = 0; i < weights.size(); ++i) {
-    if (!(weights[i] >= 0.0) || !std::isfinite(weights[i])) {
-      throw Error("Observations: weight " + std::to_string(i) + " is negative or not finite");
-    }
-  }
-  auto check = [n](const std::vector<Eigen::Matrix3d>& covs, const char* what) {
-    if (!covs.empty() && static_cast<Eigen::Index>(covs.size()) != n) {
-      throw Error(std::string("Observations: ") + std::to_string(covs.size()) + " " + what +
-                  " covariances for " + std::to_string(n) + " points");
-    }
-    for (std::size_t i = 0; i < covs.size(); ++i) {
-      const double size = covs[i].cwiseAbs().maxCoeff();
-      if (!covs[i].allFinite() ||
-          (covs[i] - covs[i].transpose()).cwiseAbs().maxCoeff() > 1e-12 * size) {
-        throw Error(std::string("Observations: ") + what + " covariance " + std::to_string(i) +
-                    " is not finite and symmetric");
-      }
-    }
-  };
-  check(target_covariances, "target");
-  check(source_covariances, "source");
-}
-
-bool Observations::used(Eigen::Index i) const { return weights.size() == 0 || weights[i] > 0.0; }
-
-Eigen::Matrix3d Observations::residual_covariance(Eigen::Index i,
-                                                  const Eigen::Matrix3d& linear) const {
-  const double w = weights.size() == 0 ? 1.0 : weights[i];
-  Eigen::Matrix3d c = target_covariances.empty() ? Eigen::Matrix3d::Identity() / w
-                                                 : Eigen::Matrix3d(target_covariances[i] / w);
-  if (!source_covariances.empty()) c += linear * source_covariances[i] * linear.transpose();
-  return c;
-}
-
-Eigen::VectorXd Observations::reference_weights() const {
-  Eigen::VectorXd w = Eigen::VectorXd::Zero(size());
-  for (Eigen::Index i = 0; i < size(); ++i) {
-    if (!used(i)) continue;
-    w[i] = weights.size() == 0 ? 1.0 : weights[i];
-    if (!target_covariances.empty()) w[i] *= 3.0 / target_covariances[i].trace();
-  }
-  return w;
-}
-
-Observations Observations::subset(const std::vector<bool>& mask) const {
-  if (static_cast<Eigen::Index>(mask.size()) != size()) {
-    throw Error("Observations::subset: mask size does not match the points");
-  }
-  const auto count = static_cast<Eigen::Index>(std::count(mask.begin(), mask.end(), true));
-  Observations out;
-  out.source.resize(3, count);
-  out.target.resize(3, count);
-  if (weights.size() != 0) out.weights.resize(count);
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < size(); ++i) {
-    if (!mask[i]) continue;
-    out.source.col(k) = source.col(i);
-    out.target.col(k) = target.col(i);
-    if (weights.size() != 0) out.weights[k] = weights[i];
-    if (!target_covariances.empty()) out.target_covariances.push_back(target_covariances[i]);
-    if (!source_covariances.empty()) out.source_covariances.push_back(source_covariances[i]);
-    ++k;
-  }
-  return out;
-}
-
-Eigen::Vector3d weighted_centroid(const Eigen::Matrix3Xd& points, const Eigen::VectorXd& w) {
-  // Sum offsets from the first used point, not the coordinates: no loss for UTM/ECEF magnitudes.
-  Eigen::Index first = -1;
-  for (Eigen::Index i = 0; i < w.size(); ++i) {
-    if (w[i] > 0.0) {
-      first = i;
-      break;
-    }
-  }
-  if (first < 0) return Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double weight_sum = 0.0;
-  for (Eigen::Index i = 0; i < w.size(); ++i) {
-    if (w[i] <= 0.0) continue;
-    sum += w[i] * (points.col(i) - points.col(first));
-    weight_sum += w[i];
-  }
-  return points.col(first) + sum / weight_sum;
-}
-
 AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
                                                    const AdjustedTransform& transform,
                                                    const StatisticsOptions& options) {
@@ -225,13 +105,13 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     throw Error("StatisticsOptions: significance levels must be in (0, 1)");
   }
   AdjustmentStatistics st;
-  st.model = transform.model;
-  st.num_parameters = parameter_count(transform.model);
+  st.type = transform.type;
+  st.num_parameters = parameter_count(transform.type);
   st.global_alpha = options.global_alpha;
   st.blunder_test = options.blunder_test;
   st.blunder_alpha = options.blunder_alpha;
   const int u = st.num_parameters;
-  const bool affine = transform.model == TransformModel::kAffine;
+  const bool affine = transform.type == TransformType::kAffine;
   const Eigen::Matrix3d linear = affine ? transform.affine.linear : transform.similarity.linear();
   const Eigen::Vector3d t =
       affine ? transform.affine.translation : transform.similarity.translation;
@@ -251,7 +131,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     st.parameter_names = {"omega_x", "omega_y", "omega_z"};
   }
   st.parameter_names.insert(st.parameter_names.end(), {"T0_x", "T0_y", "T0_z"});
-  if (transform.model == TransformModel::kSimilarity) st.parameter_names.emplace_back("log_scale");
+  if (transform.type == TransformType::kSimilarity) st.parameter_names.emplace_back("log_scale");
 
   const Eigen::Index n_all = obs.size();
   st.points.resize(n_all);
@@ -385,8 +265,7 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
       st.worst_point = i;
     }
   }
-  st.usable = true;
-  st.reason = "ok";
+  st.reason.clear();
   return st;
 }
 
@@ -430,7 +309,7 @@ double normal_quantile(double p) {
 }
 
 std::string global_test_advice(const AdjustmentStatistics& st) {
-  if (!st.usable || st.global_test_passed) return {};
+  if (!st.ok() || st.global_test_passed) return {};
   const std::string chance = "A correct model with correct sigmas also fails this test in " +
                              format_percent(st.global_alpha) + " of surveys (its alpha).";
   if (st.weighted_square_sum > st.chi2_upper) {

@@ -17,6 +17,12 @@
 namespace georient {
 namespace {
 
+constexpr NameEntry<LossType> kLossTypeNames[] = {
+    {LossType::kSquared, "squared"},
+    {LossType::kHuber, "huber"},
+    {LossType::kCauchy, "cauchy"},
+};
+
 // Whitens e by the Cholesky factor of the 3x3 covariance c (c = L L^T): returns L^-1 e, so that
 // |L^-1 e|^2 = e^T c^-1 e. Written out for a templated scalar so that automatic differentiation
 // carries the derivative of c (which depends on s and R in the errors-in-variables cost).
@@ -42,9 +48,9 @@ void whiten_by_cholesky(const Eigen::Matrix<T, 3, 3>& c, const Eigen::Matrix<T, 
 //
 // Plain weighting: C = Sigma_target (or I / w) is fixed and L^-1 is precomputed.
 // Errors in variables: C = Sigma_target + F Sigma_source F^T for the current linear part F of the
-// model (s Q for a similarity, A for an affine map), the covariance of e when the model point is
-// also observed with error (first order, exact because the model is linear in the true model
-// point); L is formed from the parameters on every evaluation.
+// transform (s Q for a similarity, A for an affine map), the covariance of e when the source point
+// is also observed with error (first order, exact because the observation equation is linear in
+// the true source point); L is formed from the parameters on every evaluation.
 class WeightedPair {
  public:
   WeightedPair(const Eigen::Vector3d& source_shifted, const Eigen::Vector3d& target_shifted,
@@ -83,7 +89,7 @@ class WeightedPair {
   Eigen::Matrix3d b_ = Eigen::Matrix3d::Zero();
 };
 
-// Residual of one control point for the rigid and similarity models.
+// Residual of one correspondence for the rigid and similarity types.
 //
 // With the shifted coordinates p' = D (source - p0) and q' = target - q0 (refine.hpp), where
 // D = I for a proper start and D = diag(1, 1, -1) inside a reflection, the model is
@@ -111,7 +117,7 @@ class SimilarityResidual : public WeightedPair {
   }
 };
 
-// Residual of one control point for the affine model: with p' = source - p0, q' = target - q0,
+// Residual of one correspondence for the affine type: with p' = source - p0, q' = target - q0,
 //
 //     e = q' - A p' - d,     A row-major in a[9],
 //
@@ -226,7 +232,7 @@ Evaluation evaluate(ceres::Problem& problem) {
   for (std::size_t j = 0; j < gradient.size(); ++j) {
     ev.gradient_max_norm = std::max(ev.gradient_max_norm, std::fabs(gradient[j]));
     const double scale = std::sqrt(column_sq[j]) * residual_norm;
-    // A zero column is a constant parameter (the scale of the rigid model): nothing to certify.
+    // A zero column is a constant parameter (the scale of the rigid type): nothing to certify.
     if (scale > 0.0) {
       ev.relative_gradient = std::max(ev.relative_gradient, std::fabs(gradient[j]) / scale);
     }
@@ -258,11 +264,11 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     throw Error("RefineOptions: the robust loss scale must be positive (metres)");
   }
   RefineResult result;
-  result.transform.model = options.model;
+  result.transform.type = options.type;
   const Eigen::Index n = obs.size();
   result.residuals = Eigen::Matrix3Xd::Zero(3, n);
 
-  const bool affine = options.model == TransformModel::kAffine;
+  const bool affine = options.type == TransformType::kAffine;
   const int min_points = affine ? 4 : 3;
   Eigen::Index num_used = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -365,8 +371,8 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
   }
   if (!affine) {
     problem.SetManifold(quaternion, new ceres::EigenQuaternionManifold);
-    // The rigid model holds the scale at the start's value (1 for every kFixed closed form).
-    if (options.model == TransformModel::kRigid) problem.SetParameterBlockConstant(&log_scale);
+    // The rigid type holds the scale at the start's value (1 for every kFixed closed form).
+    if (options.type == TransformType::kRigid) problem.SetParameterBlockConstant(&log_scale);
   }
 
   const Evaluation initial = evaluate(problem);
@@ -421,10 +427,10 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     // Residual from block-sized numbers: (q - q0) - A (p - p0) - d.
     result.residuals.col(i) = (obs.target.col(i) - q0) - a * (obs.source.col(i) - p0) - d;
   }
-  result.usable = true;
-  result.reason = std::string("refined (") + transform_model_name(options.model) +
-                  (result.reflection ? ", within reflections det R = -1" : "") +
-                  (eiv ? ", errors in variables" : "") + "): " + cert.termination;
+  result.reason.clear();
+  result.summary = std::string("refined (") + transform_type_name(options.type) +
+                   (result.reflection ? ", within reflections det R = -1" : "") +
+                   (eiv ? ", errors in variables" : "") + "): " + cert.termination;
   if (options.compute_statistics) {
     result.statistics = compute_adjustment_statistics(obs, tr, options.statistics);
   }
@@ -433,9 +439,10 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
 
 }  // namespace
 
-TransformModel model_for(Method method, ScaleMode scale) {
-  if (method_group(method) == Group::kGL3) return TransformModel::kAffine;
-  return scale == ScaleMode::kFixed ? TransformModel::kRigid : TransformModel::kSimilarity;
+EnumNames<LossType> loss_type_names() { return names(kLossTypeNames); }
+const char* loss_type_name(LossType type) { return loss_type_names().name(type); }
+std::optional<LossType> loss_type_from_name(std::string_view name) {
+  return loss_type_names().from_name(name);
 }
 
 RefineResult refine(const Observations& observations, const Estimate& start,
@@ -444,8 +451,8 @@ RefineResult refine(const Observations& observations, const Estimate& start,
     throw Error(std::string("refine: the start estimate is not usable (") +
                 status_name(start.status) + ": " + start.reason + ")");
   }
-  if (options.model == TransformModel::kAffine || method_group(start.method) == Group::kGL3) {
-    // An affine start for a rigid/similarity model is projected inside refine_impl (SVD,
+  if (options.type == TransformType::kAffine || method_group(start.method) == Group::kGL3) {
+    // An affine start for a rigid/similarity type is projected inside refine_impl (SVD,
     // |det|^1/3).
     return refine_impl(observations, start.affine.linear, start.affine.translation, options);
   }
@@ -460,8 +467,8 @@ RefineResult refine(const Observations& observations, const SimilarityTransform&
 
 RefineResult refine(const Observations& observations, const AffineTransform& start,
                     const RefineOptions& options) {
-  if (options.model != TransformModel::kAffine) {
-    throw Error("refine: an AffineTransform start needs options.model == kAffine");
+  if (options.type != TransformType::kAffine) {
+    throw Error("refine: an AffineTransform start needs options.type == kAffine");
   }
   return refine_impl(observations, start.linear, start.translation, options);
 }

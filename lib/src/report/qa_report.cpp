@@ -65,8 +65,8 @@ std::string num_cell(double v, const char* f = "{:.4f}") {
 
 /// The refinement's precision report, when one was computed and is usable.
 const AdjustmentStatistics* statistics(const SolveReport& r) {
-  if (!r.refinement || !r.refinement->usable || !r.refinement->statistics) return nullptr;
-  return r.refinement->statistics->usable ? &*r.refinement->statistics : nullptr;
+  if (!r.refinement || !r.refinement->ok() || !r.refinement->statistics) return nullptr;
+  return r.refinement->statistics->ok() ? &*r.refinement->statistics : nullptr;
 }
 
 /// The ids, comma separated and escaped.
@@ -103,8 +103,8 @@ std::string job_section(const SolveReport& r) {
                                        "in the control file's units")
                          : std::string(unit_name(r))});
   std::string method =
-      fmt::format("{} ({} transform", method_name(r.method), transform_kind_name(q.kind));
-  if (q.kind == TransformKind::kSimilarity)
+      fmt::format("{} ({} transform", method_name(r.method), transform_type_name(q.transform_type));
+  if (q.transform_type == TransformType::kSimilarity)
     method += fmt::format(", {} scale", scale_mode_name(q.scale_mode));
   method += ")";
   if (r.refinement) method += "; final transform: " + final_origin(r);
@@ -122,10 +122,10 @@ std::string job_section(const SolveReport& r) {
   if (!q.check_ids.empty()) s += row({"check ids", id_list(q.check_ids)});
   s += row({"status",
             fmt::format("<span class=\"{}\">{}</span>: {}", r.ok() ? "status-ok" : "status-bad",
-                        status_name(r.estimate.status), esc(r.estimate.reason))});
-  if (!r.adjustment_error.empty()) {
-    s +=
-        row({"adjustment", "<span class=\"status-bad\">failed</span>: " + esc(r.adjustment_error)});
+                        status_name(r.estimate.status), esc(r.estimate.message()))});
+  if (!r.adjustment_error().empty()) {
+    s += row(
+        {"adjustment", "<span class=\"status-bad\">failed</span>: " + esc(r.adjustment_error())});
   }
   if (r.snooping) {
     std::string removed;
@@ -135,17 +135,17 @@ std::string job_section(const SolveReport& r) {
           fmt::format("{}{}. {} (test statistic {:.2f} &gt; {:.2f})", removed.empty() ? ": " : "; ",
                       p.removal_order, esc(p.id), p.removal_statistic, p.removal_critical);
     }
-    s += row(
-        {"data snooping", fmt::format("before the final adjustment, {} point(s) removed{}{}",
-                                      r.snooping->removals.size(), removed,
-                                      r.snooping->usable ? "" : "; " + esc(r.snooping->reason))});
+    s +=
+        row({"data snooping", fmt::format("before the final adjustment, {} point(s) removed{}{}",
+                                          r.snooping->removals.size(), removed,
+                                          r.snooping->ok() ? "" : "; " + esc(r.snooping->reason))});
   }
   if (r.ransac) {
     s += row({"RANSAC", fmt::format("before the final adjustment: {} inliers after {} samples, {} "
                                     "rejected{}{}",
                                     r.ransac->num_inliers, r.ransac->iterations, rejected.size(),
                                     rejected.empty() ? "" : " (" + id_list(rejected) + ")",
-                                    r.ransac->usable ? "" : "; " + esc(r.ransac->reason))});
+                                    r.ransac->ok() ? "" : "; " + esc(r.ransac->reason))});
   }
   for (const std::string& w : r.warnings) {
     s += row({"warning", "<span class=\"status-bad\">" + esc(w) + "</span>"});
@@ -180,7 +180,7 @@ std::string transform_table(const SolveReport& r, const SimilarityTransform& t,
             ? "<td class=\"n\" colspan=\"2\">" +
                   fmt::format("s &#8722; 1 = {:.3f} ppm", (t.scale - 1.0) * 1e6) + "</td>"
             : std::string()) +
-       (st && r.request.kind == TransformKind::kSimilarity
+       (st && r.request.transform_type == TransformType::kSimilarity
             ? fmt::format("<td class=\"n\">&#177; {:.3f} ppm</td>", st->scale_sd_ppm)
             : std::string()) +
        "</tr>\n";
@@ -234,7 +234,7 @@ std::string parameters_section(const SolveReport& r) {
        (orthogonal_kind(r) ? "fit = s &#183; R &#183; model + t" : "fit = A &#183; model + t") +
        " in the fit frame <code>" + esc(to_string(r.fit_frame)) + "</code>, from " +
        esc(final_origin(r)) + ".</p>\n";
-  s += transform_table(r, r.final_similarity(), r.fit_from_model(), st);
+  s += transform_table(r, r.final_similarity(), r.fit_from_source(), st);
   if (st) {
     s += "<p class=\"note\">&#177;: a-posteriori standard deviations (1 &#963;) of the "
          "least-squares adjustment" +
@@ -559,7 +559,7 @@ std::string geojson(const SolveReport& r) {
       {"unit", unit_name(r)},
       {"rejected", r.rejected_ids()},
       {"status", status_name(r.estimate.status)},
-      {"reason", r.estimate.reason},
+      {"reason", r.estimate.message()},
       {"residual",
        "control - fitted model (the final transform), metres, local "
        "horizon of each point"}};

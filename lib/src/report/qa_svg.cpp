@@ -94,7 +94,9 @@ std::string length_label(double metres, LengthUnit unit) {
 /// A factor for display: "500", "1500", "0.25".
 std::string factor_label(double f) { return fmt::format("{:g}", f); }
 
-bool orthogonal_kind(const SolveReport& r) { return r.request.kind != TransformKind::kAffine; }
+bool orthogonal_kind(const SolveReport& r) {
+  return r.request.transform_type != TransformType::kAffine;
+}
 
 const char* use_words(const PointResidual& p) {
   return p.check ? "check" : p.rejected ? "control, rejected: not in the fit" : "control";

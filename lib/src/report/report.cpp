@@ -101,13 +101,13 @@ void adjustment_text(std::string& out, const SolveReport& r) {
   }
   out += fmt::format(
       "\nFinal adjustment ({} model, {} loss{}, {} points, {})\n",
-      transform_model_name(f.transform.model), loss_name(a.loss.type),
+      transform_type_name(f.transform.type), loss_type_name(a.loss.type),
       a.loss.type == LossType::kSquared ? std::string()
                                         : fmt::format(" {:.3g} {}", a.loss.scale_m, u),
       r.fitted_count(),
       r.apriori_sigmas ? "with a-priori sigmas" : "without a-priori sigmas (closed-form weights)");
   certificate_text(out, "refinement from the closed form", f.certificate);
-  if (f.statistics && f.statistics->usable) {
+  if (f.statistics && f.statistics->ok()) {
     const AdjustmentStatistics& st = *f.statistics;
     if (a.loss.type != LossType::kSquared) {
       out +=
@@ -117,13 +117,13 @@ void adjustment_text(std::string& out, const SolveReport& r) {
     out += fmt::format(
         "  n {} points, u {} parameters, redundancy {}; sigma0 {:.4f} (sigma0^2 {:.4f})\n",
         st.num_points, st.num_parameters, st.redundancy, st.sigma0, st.variance_factor);
-    if (f.transform.model != TransformModel::kAffine) {
+    if (f.transform.type != TransformType::kAffine) {
       out += fmt::format(
           "  precision (a posteriori): translation at the model centroid {:.4f} {:.4f} {:.4f} {};\n"
           "    rotation about x y z {:.2f} {:.2f} {:.2f} arc-seconds",
           st.translation_sd_m(0), st.translation_sd_m(1), st.translation_sd_m(2), u,
           st.rotation_sd_arcsec(0), st.rotation_sd_arcsec(1), st.rotation_sd_arcsec(2));
-      out += f.transform.model == TransformModel::kSimilarity
+      out += f.transform.type == TransformType::kSimilarity
                  ? fmt::format("; scale {:.2f} ppm\n", st.scale_sd_ppm)
                  : std::string("\n");
     }
@@ -208,7 +208,7 @@ std::string final_origin(const SolveReport& r) {
       r.snooping ? "data snooping, then a least-squares adjustment"
       : r.ransac ? "RANSAC, then a least-squares adjustment"
       : r.request.adjustment.loss.type != LossType::kSquared
-          ? fmt::format("robust ({}) adjustment", loss_name(r.request.adjustment.loss.type))
+          ? fmt::format("robust ({}) adjustment", loss_type_name(r.request.adjustment.loss.type))
           : "least-squares adjustment";
   return fmt::format("{} on {} points", how, r.fitted_count());
 }
@@ -272,8 +272,8 @@ std::string text_head(const SolveReport& r) {
                    "usft); lengths below are in control-file units\n")
              : fmt::format("  units    {}\n", unit_name(r));
   out += fmt::format("  method   {} ({} transform{}){}\n", method_name(r.method),
-                     transform_kind_name(q.kind),
-                     q.kind == TransformKind::kSimilarity
+                     transform_type_name(q.transform_type),
+                     q.transform_type == TransformType::kSimilarity
                          ? std::string(", ") + scale_mode_name(q.scale_mode) + " scale"
                          : std::string(),
                      r.refinement ? "; final transform: " + final_origin(r) : std::string());
@@ -294,8 +294,8 @@ std::string text_head(const SolveReport& r) {
                          ? std::string("; the closed form: ") +
                                (q.weighting == Weighting::kSigma ? "1/sigma^2" : "unit")
                          : std::string());
-  out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.reason);
-  if (!r.adjustment_error.empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error);
+  out += fmt::format("  status   {}: {}\n", status_name(r.estimate.status), r.estimate.message());
+  if (!r.adjustment_error().empty()) out += fmt::format("  ERROR    {}\n", r.adjustment_error());
   for (const std::string& w : r.warnings) out += fmt::format("  WARNING  {}\n", w);
   if (!r.only_in_model.empty()) {
     out += fmt::format("  not in control ({}, unused): {}\n", r.only_in_model.size(),
@@ -319,7 +319,7 @@ void write_text_report(std::ostream& os, const SolveReport& r) {
         "\nTransform  {}   (final: {}; used for the residuals and the transform "
         "file)\n",
         orthogonal_kind(r) ? "fit = s * R * model + t" : "fit = A * model + t", final_origin(r));
-    transform_text(out, r, r.final_similarity(), r.fit_from_model(), true);
+    transform_text(out, r, r.final_similarity(), r.fit_from_source(), true);
     if (r.refinement) {
       out += fmt::format("\nInitial estimate  closed form {} on {}, {} weights\n",
                          method_name(r.method), initial_point_set(r),

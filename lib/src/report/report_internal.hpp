@@ -15,7 +15,7 @@ namespace georient::report_internal {
 inline constexpr double kRadToDeg = 180.0 / M_PI;
 
 inline bool orthogonal_kind(const SolveReport& r) {
-  return r.request.kind != TransformKind::kAffine;
+  return r.request.transform_type != TransformType::kAffine;
 }
 
 // The PROJ step, when the fit is in ECEF and the rotation proper (PROJ has no reflections).
@@ -26,18 +26,6 @@ inline std::optional<std::string> proj_step(const SolveReport& r, const Similari
     return std::nullopt;
   }
   return proj_helmert_string(helmert_from_transform(t, convention));
-}
-
-inline const char* loss_name(LossType t) {
-  switch (t) {
-    case LossType::kSquared:
-      return "squared";
-    case LossType::kHuber:
-      return "huber";
-    case LossType::kCauchy:
-      return "cauchy";
-  }
-  return "squared";
 }
 
 }  // namespace georient::report_internal

@@ -58,12 +58,12 @@ nlohmann::json adjustment_json(const SolveReport& r) {
   const RefineResult& f = *r.refinement;
   const AdjustmentRequest& a = r.request.adjustment;
   json j;
-  j["model"] = transform_model_name(f.transform.model);
-  j["loss"] = {{"type", loss_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
+  j["model"] = transform_type_name(f.transform.type);
+  j["loss"] = {{"type", loss_type_name(a.loss.type)}, {"scale_m", a.loss.scale_m}};
   j["apriori_sigmas"] = r.apriori_sigmas;
   j["num_points"] = r.fitted_count();
   j["certificate"] = to_json(f.certificate);
-  if (f.transform.model == TransformModel::kAffine) {
+  if (f.transform.type == TransformType::kAffine) {
     j["linear"] = to_json(f.transform.affine.linear);
     j["translation"] = to_json(f.transform.affine.translation);
   } else {
@@ -71,7 +71,7 @@ nlohmann::json adjustment_json(const SolveReport& r) {
     j["rotation"] = to_json(f.transform.similarity.rotation);
     j["translation"] = to_json(f.transform.similarity.translation);
   }
-  if (f.statistics && f.statistics->usable) {
+  if (f.statistics && f.statistics->ok()) {
     const AdjustmentStatistics& st = *f.statistics;
     json s;
     s["num_points"] = st.num_points;
@@ -223,21 +223,22 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
   }
   if (!r.proj_pipeline.empty()) j["proj_pipeline"] = r.proj_pipeline;
   j["unit"] = unit_name(r);
-  j["kind"] = transform_kind_name(q.kind);
+  j["kind"] = transform_type_name(q.transform_type);
   j["method"] = method_name(r.method);
-  j["scale_mode"] = q.kind == TransformKind::kSimilarity ? scale_mode_name(q.scale_mode) : "fixed";
+  j["scale_mode"] =
+      q.transform_type == TransformType::kSimilarity ? scale_mode_name(q.scale_mode) : "fixed";
   j["weighting"] = weighting_name(r);
   j["status"] = status_name(r.estimate.status);
   j["usable"] = r.ok();
   j["reason"] = r.estimate.reason;
-  if (!r.adjustment_error.empty()) j["adjustment_error"] = r.adjustment_error;
+  if (!r.adjustment_error().empty()) j["adjustment_error"] = r.adjustment_error();
   j["warnings"] = r.warnings;
   j["only_in_model"] = r.only_in_model;
   j["only_in_control"] = r.only_in_control;
   j["check_ids"] = q.check_ids;
   j["diagnostics"] = diagnostics_json(r.diagnostics());
   if (r.ok()) {
-    json t = transform_json(r, r.final_similarity(), r.fit_from_model());
+    json t = transform_json(r, r.final_similarity(), r.fit_from_source());
     t["estimated_by"] = r.refinement ? "adjustment" : "closed_form";
     j["transform"] = t;
     if (r.refinement) {

@@ -79,7 +79,7 @@ void transform_camera_model(CameraModel& model, const SimilarityTransform& t) {
 CameraModelMapSummary transform_camera_model(CameraModel& model, const TransformFile& transform,
                                              const Frame& output_frame) {
   const TransformFile& tf = transform;
-  if (tf.kind == TransformKind::kAffine) {
+  if (tf.type == TransformType::kAffine) {
     throw RequestError(
         "an affine transform cannot be applied to a camera model: it does not map camera "
         "rotations to rotations (solve with --kind similarity or rigid)");

@@ -41,11 +41,13 @@ void validate_request(const SolveRequest& req) {
                 ": the control frame '" + to_string(req.control_frame) +
                 "' is Earth-tied, in metres");
   }
-  if (req.kind == TransformKind::kAffine && req.method && *req.method != Method::kAffine) {
+  if (req.transform_type == TransformType::kAffine && req.method &&
+      *req.method != Method::kAffine) {
     throw Error(std::string("--kind affine needs --method affine, not ") +
                 method_name(*req.method));
   }
-  if (req.kind != TransformKind::kAffine && req.method && *req.method == Method::kAffine) {
+  if (req.transform_type != TransformType::kAffine && req.method &&
+      *req.method == Method::kAffine) {
     throw Error(std::string("--method affine gives an affine transform: use --kind affine"));
   }
   if ((req.fit_frame == FitFrameChoice::kEnu || req.fit_frame == FitFrameChoice::kEcef) &&

@@ -10,27 +10,16 @@
 namespace georient::solve_stages {
 namespace {
 
-TransformModel model_of(TransformKind kind) {
-  switch (kind) {
-    case TransformKind::kRigid:
-      return TransformModel::kRigid;
-    case TransformKind::kSimilarity:
-      return TransformModel::kSimilarity;
-    case TransformKind::kAffine:
-      return TransformModel::kAffine;
-  }
-  return TransformModel::kSimilarity;
-}
-
 SolveOptions solve_options(const SolveRequest& req) {
   SolveOptions options = req.solve_options;
-  options.scale = req.kind == TransformKind::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
+  options.scale =
+      req.transform_type == TransformType::kSimilarity ? req.scale_mode : ScaleMode::kFixed;
   return options;
 }
 
 RefineOptions refine_options(const SolveRequest& req) {
   RefineOptions o;
-  o.model = model_of(req.kind);
+  o.type = req.transform_type;
   o.loss = req.adjustment.loss;
   o.statistics.blunder_alpha = req.adjustment.blunder_alpha;
   return o;
@@ -55,7 +44,12 @@ std::string snooping_error(const SnoopResult& s, const IdList& ids) {
 void closed_form(const SolveRequest& req, const FitProblem& problem, SolveReport& report) {
   const SolveOptions options = solve_options(req);
   report.estimate = solve(report.method, problem.source, problem.target, problem.weights, options);
-  if (!report.estimate.ok() || !req.certify) return;
+  if (!report.estimate.ok()) {  // SolveReport::reason: the job is not ok, and why
+    report.reason =
+        std::string(status_name(report.estimate.status)) + ": " + report.estimate.reason;
+    return;
+  }
+  if (!req.certify) return;
   const Eigen::Index fitted = static_cast<Eigen::Index>((problem.weights.array() > 0.0).count());
   if (fitted > req.certify_max_points) {
     // Ceres holds a residual block and a Jacobian row triple per point (~1 kB): not for millions.
@@ -70,10 +64,10 @@ void closed_form(const SolveRequest& req, const FitProblem& problem, SolveReport
   plain.target = problem.target;
   plain.weights = problem.weights;
   RefineOptions certify_options;
-  certify_options.model = model_of(req.kind);
+  certify_options.type = req.transform_type;
   certify_options.compute_statistics = false;
   const RefineResult c = refine(plain, report.estimate, certify_options);
-  if (c.usable) report.certificate = c.certificate;
+  if (c.ok()) report.certificate = c.certificate;
 }
 
 void adjust(const SolveRequest& req, FitProblem& problem, SolveReport& report,
@@ -114,8 +108,8 @@ void adjust(const SolveRequest& req, FitProblem& problem, SolveReport& report,
     ro.seed = a.ransac_seed;
     ro.refine = refine_opts;
     report.ransac = ransac(obs, ro);
-    if (!report.ransac->usable) {
-      report.adjustment_error = "RANSAC: " + report.ransac->reason;
+    if (!report.ransac->ok()) {
+      report.reason = "RANSAC: " + report.ransac->reason;
       return;
     }
     mark_rejected(report.ransac->inliers);
@@ -126,8 +120,8 @@ void adjust(const SolveRequest& req, FitProblem& problem, SolveReport& report,
     so.solve = options;
     so.refine = refine_opts;
     report.snooping = snoop(obs, so);
-    if (!report.snooping->usable) {
-      report.adjustment_error = snooping_error(*report.snooping, problem.ids);
+    if (!report.snooping->ok()) {
+      report.reason = snooping_error(*report.snooping, problem.ids);
       return;
     }
     mark_rejected(report.snooping->kept);
@@ -135,8 +129,8 @@ void adjust(const SolveRequest& req, FitProblem& problem, SolveReport& report,
   } else if (a.refine) {
     report.refinement = refine(obs, report.estimate, refine_opts);
   }
-  if (report.refinement && !report.refinement->usable) {
-    report.adjustment_error = "refinement: " + report.refinement->reason;
+  if (report.refinement && !report.refinement->ok()) {
+    report.reason = "refinement: " + report.refinement->reason;
     report.refinement.reset();
     return;
   }
@@ -176,7 +170,7 @@ PointResidual point_residual(const FitProblem& p, Eigen::Index i, bool rejected,
       r.removal_critical = removals[j].critical;
     }
   }
-  if (k < report.leave_one_out.size() && report.leave_one_out[k].usable) {
+  if (k < report.leave_one_out.size() && report.leave_one_out[k].ok()) {
     r.loo_residual_enu = p.to_point_enu(i, report.leave_one_out[k].residual);
   }
   return r;
@@ -188,7 +182,7 @@ void residuals(const SolveRequest& req, const FitProblem& problem,
                const std::vector<bool>& rejected, SolveReport& report) {
   const Eigen::Index n = problem.size();
   const AdjustmentStatistics* stats =
-      report.refinement && report.refinement->statistics && report.refinement->statistics->usable
+      report.refinement && report.refinement->statistics && report.refinement->statistics->ok()
           ? &*report.refinement->statistics
           : nullptr;
   if (std::find(rejected.begin(), rejected.end(), true) != rejected.end()) {
@@ -208,7 +202,7 @@ void residuals(const SolveRequest& req, const FitProblem& problem,
         stats->sigma0, stats->sigma0 < 1.0 ? 1.0 / stats->sigma0 : stats->sigma0,
         stats->sigma0 < 1.0 ? "smaller" : "larger"));
   }
-  const AffineTransform f = report.fit_from_model();
+  const AffineTransform f = report.fit_from_source();
   report.points.reserve(static_cast<std::size_t>(n));
   for (const bool checks : {false, true}) {  // control points first, then check points
     for (Eigen::Index i = 0; i < n; ++i) {

@@ -53,8 +53,9 @@ void record_operations(const SolveRequest& req, std::optional<double> sigma, Sol
 // The PROJ pipeline model -> control CRS (SolveReport::proj_pipeline), or "".
 std::string model_to_crs_pipeline(const SolveReport& r) {
   const SolveRequest& q = r.request;
-  if (q.control_frame.kind != FrameKind::kCrs || !r.ok() || q.kind == TransformKind::kAffine ||
-      q.model_frame.kind == FrameKind::kGeodetic || q.model_frame.kind == FrameKind::kCrs) {
+  if (q.control_frame.kind != FrameKind::kCrs || !r.ok() ||
+      q.transform_type == TransformType::kAffine || q.model_frame.kind == FrameKind::kGeodetic ||
+      q.model_frame.kind == FrameKind::kCrs) {
     return "";
   }
   SimilarityTransform t = r.final_similarity();
@@ -82,33 +83,11 @@ std::string utc_now() {
   return buf;
 }
 
-Method default_method(TransformKind kind) {
-  return kind == TransformKind::kAffine ? Method::kAffine : Method::kArunSvd;
+Method default_method(TransformType kind) {
+  return kind == TransformType::kAffine ? Method::kAffine : Method::kArunSvd;
 }
 
 }  // namespace
-
-const char* fit_frame_choice_name(FitFrameChoice choice) {
-  switch (choice) {
-    case FitFrameChoice::kAuto:
-      return "auto";
-    case FitFrameChoice::kEnu:
-      return "enu";
-    case FitFrameChoice::kEcef:
-      return "ecef";
-    case FitFrameChoice::kControl:
-      return "control";
-  }
-  return "auto";
-}
-
-std::optional<FitFrameChoice> fit_frame_choice_from_name(std::string_view name) {
-  for (FitFrameChoice c : {FitFrameChoice::kAuto, FitFrameChoice::kEnu, FitFrameChoice::kEcef,
-                           FitFrameChoice::kControl}) {
-    if (name == fit_frame_choice_name(c)) return c;
-  }
-  return std::nullopt;
-}
 
 int SolveReport::fitted_count() const {
   return static_cast<int>(std::count_if(points.begin(), points.end(), [](const PointResidual& p) {
@@ -171,7 +150,7 @@ SolveReport run_solve(const SolveRequest& req) {
   validate_request(req);
   SolveReport report;
   report.request = req;
-  report.method = req.method.value_or(default_method(req.kind));
+  report.method = req.method.value_or(default_method(req.transform_type));
   report.created_utc = utc_now();
   FitProblem problem = [&] {
     PairedPoints paired = read_and_match(req);
@@ -196,9 +175,9 @@ SolveReport run_solve(const SolveRequest& req) {
 TransformFile make_transform_file(const SolveReport& report) {
   if (!report.ok()) throw Error("no transform to write: the solve did not succeed");
   TransformFile t;
-  t.kind = report.request.kind;
-  if (t.kind == TransformKind::kAffine) {
-    t.affine = report.fit_from_model();
+  t.type = report.request.transform_type;
+  if (t.type == TransformType::kAffine) {
+    t.affine = report.fit_from_source();
   } else {
     t.similarity = report.final_similarity();
     t.reflection = t.similarity.rotation.determinant() < 0.0;
