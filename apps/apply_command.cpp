@@ -190,10 +190,11 @@ void print_operations(const TransformFile& tf, const Frame& out, std::int64_t po
   if (points == 0 || fit.kind == FrameKind::kLocal) return;
   auto print = [](const CoordinateOperation& op) {
     std::ostringstream accuracy;
-    if (op.accuracy_m) {
+    // Worded as the solve report words it (report.cpp accuracy_text).
+    if (op.accuracy_m && (*op.accuracy_m > 0.0 || op.datum_change)) {
       accuracy << *op.accuracy_m << " m";
     } else {
-      accuracy << (op.datum_change ? "unknown" : "exact");
+      accuracy << (op.datum_change ? "unknown (PROJ states none)" : "exact (conversions only)");
     }
     std::cout << "georient apply: PROJ op " << op.source << " -> " << op.target << ": " << op.name
               << "; accuracy " << accuracy.str() << "\n  " << op.pipeline << "\n";

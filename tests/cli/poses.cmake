@@ -54,6 +54,11 @@ cli_case(poses.apply_eo_to_colmap_refused ARGS --exit 2 --stderr "no COLMAP intr
 cli_case(poses.apply_geodetic_refused REQUIRES cli_poses_transform ARGS --exit 2
   --stderr "geodetic output frame" --no-file ${_pw}.geo.txt
   -- ${_bin} apply ${_pw}.transform.json ${_pg}/eo_pix4d.txt ${_pw}.geo.txt --to geodetic)
+# A CRS frame would need a PROJ datum transformation for the centres and the frame rotations,
+# which camera models do not take yet: refused, nothing written (issue 16 x issue 18).
+cli_case(poses.apply_crs_refused REQUIRES cli_poses_transform ARGS --exit 2
+  --stderr "is not supported yet" --no-file ${_pw}.crs
+  -- ${_bin} apply ${_pw}.transform.json ${_pg}/colmap ${_pw}.crs/ --to EPSG:32632)
 cli_case(poses.apply_bad_output_type ARGS --exit 2 --stderr "not a camera-model format"
   -- ${_bin} apply ${_good}/transform_local.json ${_pg}/colmap ${_pw}.x --output-type ply_ascii)
 # Bad input (exit 1) names file, line and cause.
