@@ -61,7 +61,8 @@ georient_module(georient_io
 
 # Frames (geodetic, ECEF, UTM/UPS, ENU) and the survey coordinate files read in them.
 georient_module(georient_geodesy
-  SOURCES src/geodesy/geodesy.cpp src/geodesy/crs.cpp src/geodesy/coordinate_file.cpp
+  SOURCES src/geodesy/geodesy.cpp src/geodesy/frame_text.cpp src/geodesy/crs.cpp
+    src/geodesy/coordinate_file.cpp
     src/geodesy/coordinate_fields.cpp src/geodesy/coordinate_columns.cpp
   PUBLIC_DEPS georient_core PRIVATE_DEPS georient_text GeographicLib::GeographicLib PROJ::proj)
 

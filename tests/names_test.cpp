@@ -7,8 +7,10 @@
 #include <string>
 
 #include "georient/batch.hpp"
+#include "georient/camera_model.hpp"
 #include "georient/closed_form.hpp"
 #include "georient/coordinate_file.hpp"
+#include "georient/geodesy.hpp"
 #include "georient/helmert.hpp"
 #include "georient/icp.hpp"
 #include "georient/moments.hpp"
@@ -97,6 +99,17 @@ TEST(Names, LengthUnitsKeepTheirAliasesAndCase) {
   EXPECT_FALSE(length_unit_from_name("units").has_value());  // kUnknown is never a choice
   EXPECT_STREQ(length_unit_name(LengthUnit::kUnknown), "units");
   EXPECT_STREQ(length_unit_name(LengthUnit::kUsSurveyFoot), "usft");
+}
+
+TEST(Names, EllipsoidAndCameraModelFormatNames) {
+  EXPECT_EQ(check_table(ellipsoid_names()), (Names{"wgs84", "grs80"}));
+  EXPECT_EQ(ellipsoid_name(Ellipsoid::kGrs80), "grs80");
+  // The frame parser reads the suffix through the table: the same names, both ways.
+  EXPECT_EQ(parse_frame("utm:32N:grs80").ellipsoid, Ellipsoid::kGrs80);
+  EXPECT_EQ(to_string(parse_frame("utm:32N:grs80")), "utm:32N:grs80");
+  EXPECT_EQ(check_table(camera_model_format_names()),
+            (Names{"colmap-text", "colmap-bin", "bundler", "pix4d", "metashape", "eo-csv"}));
+  EXPECT_EQ(camera_model_format_from_name("pix4d"), CameraModelFormat::kPix4dEo);
 }
 
 TEST(Names, NameOfAValueOutsideTheTableIsABug) {

@@ -53,6 +53,7 @@
 
 #include <Eigen/Core>
 
+#include "georient/names.hpp"
 #include "georient/transform.hpp"
 
 namespace georient {
@@ -67,7 +68,9 @@ enum class CameraModelFormat {
   kEoCsv,         ///< a delimited table with a header: image, x, y, z, omega, phi, kappa
 };
 
-/// "colmap-text", "colmap-bin", "bundler", "pix4d", "metashape", "eo-csv"; and the inverse.
+/// The name table (names.hpp): "colmap-text", "colmap-bin", "bundler", "pix4d", "metashape",
+/// "eo-csv" (`--input-type`, `--output-type`).
+EnumNames<CameraModelFormat> camera_model_format_names();
 const char* camera_model_format_name(CameraModelFormat format);
 std::optional<CameraModelFormat> camera_model_format_from_name(std::string_view name);
 /// True for the three EO table formats.

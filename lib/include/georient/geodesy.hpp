@@ -64,6 +64,8 @@
 
 #include <Eigen/Core>
 
+#include "georient/names.hpp"
+
 namespace georient {
 
 /// Reference ellipsoid of a geodetic frame.
@@ -81,8 +83,10 @@ struct EllipsoidParameters {
 /// The defining constants of `ellipsoid`.
 EllipsoidParameters ellipsoid_parameters(Ellipsoid ellipsoid);
 
-/// "wgs84" or "grs80".
+/// The name table (names.hpp): "wgs84", "grs80" (the `:ELLIPSOID` suffix of a frame).
+EnumNames<Ellipsoid> ellipsoid_names();
 std::string_view ellipsoid_name(Ellipsoid ellipsoid);
+std::optional<Ellipsoid> ellipsoid_from_name(std::string_view name);
 
 /// Which way the three coordinates of a frame are to be read; see the file comment.
 enum class FrameKind {

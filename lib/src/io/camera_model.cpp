@@ -121,32 +121,23 @@ bool colmap_folder(const std::string& dir, const char* ext) {
 
 }  // namespace
 
-const char* camera_model_format_name(CameraModelFormat format) {
-  switch (format) {
-    case CameraModelFormat::kColmapText:
-      return "colmap-text";
-    case CameraModelFormat::kColmapBinary:
-      return "colmap-bin";
-    case CameraModelFormat::kBundler:
-      return "bundler";
-    case CameraModelFormat::kPix4dEo:
-      return "pix4d";
-    case CameraModelFormat::kMetashapeOpk:
-      return "metashape";
-    case CameraModelFormat::kEoCsv:
-      return "eo-csv";
-  }
-  return "?";
-}
+namespace {
+constexpr NameEntry<CameraModelFormat> kCameraModelFormatNames[] = {
+    {CameraModelFormat::kColmapText, "colmap-text"},
+    {CameraModelFormat::kColmapBinary, "colmap-bin"},
+    {CameraModelFormat::kBundler, "bundler"},
+    {CameraModelFormat::kPix4dEo, "pix4d"},
+    {CameraModelFormat::kMetashapeOpk, "metashape"},
+    {CameraModelFormat::kEoCsv, "eo-csv"},
+};
+}  // namespace
 
+EnumNames<CameraModelFormat> camera_model_format_names() { return names(kCameraModelFormatNames); }
+const char* camera_model_format_name(CameraModelFormat format) {
+  return camera_model_format_names().name(format);
+}
 std::optional<CameraModelFormat> camera_model_format_from_name(std::string_view name) {
-  for (const CameraModelFormat f :
-       {CameraModelFormat::kColmapText, CameraModelFormat::kColmapBinary,
-        CameraModelFormat::kBundler, CameraModelFormat::kPix4dEo, CameraModelFormat::kMetashapeOpk,
-        CameraModelFormat::kEoCsv}) {
-    if (name == camera_model_format_name(f)) return f;
-  }
-  return std::nullopt;
+  return camera_model_format_names().from_name(name);
 }
 
 bool is_eo_table(CameraModelFormat format) {
