@@ -141,7 +141,9 @@ PjPtr unbound(PJ_CONTEXT* ctx, PjPtr crs) {
   return crs;
 }
 
-std::string grids_missing(PJ_CONTEXT* ctx, const PJ* op) {
+// The grids an operation uses, by short name: all of them, or only those not found here (with
+// where to obtain each).
+std::string grid_list(PJ_CONTEXT* ctx, const PJ* op, bool only_missing) {
   std::string out;
   const int n = proj_coordoperation_get_grid_used_count(ctx, op);
   for (int i = 0; i < n; ++i) {
@@ -149,22 +151,9 @@ std::string grids_missing(PJ_CONTEXT* ctx, const PJ* op) {
     int direct = 0, open = 0, available = 0;
     proj_coordoperation_get_grid_used(ctx, op, i, &short_name, &full, &package, &url, &direct,
                                       &open, &available);
-    if (available) continue;
+    if (only_missing && available) continue;
     out += (out.empty() ? "" : ", ") + str(short_name);
-    if (url && *url) out += " (obtainable from " + str(url) + ")";
-  }
-  return out;
-}
-
-std::string grids_used(PJ_CONTEXT* ctx, const PJ* op) {
-  std::string out;
-  const int n = proj_coordoperation_get_grid_used_count(ctx, op);
-  for (int i = 0; i < n; ++i) {
-    const char *short_name = nullptr, *full = nullptr, *package = nullptr, *url = nullptr;
-    int direct = 0, open = 0, available = 0;
-    proj_coordoperation_get_grid_used(ctx, op, i, &short_name, &full, &package, &url, &direct,
-                                      &open, &available);
-    out += (out.empty() ? "" : ", ") + str(short_name);
+    if (only_missing && url && *url) out += " (obtainable from " + str(url) + ")";
   }
   return out;
 }
@@ -234,7 +223,7 @@ PjPtr make_operation(Context& c, const PJ* src, const PJ* dst, const double* are
     if (chosen && !(acc >= 0 && (chosen_acc < 0 || acc < chosen_acc))) continue;
     skipped.push_back("'" + str(proj_get_name(op.get())) + "'" +
                       (acc >= 0 ? " (accuracy " + accuracy_words(acc) + ")" : "") + " needs grid " +
-                      grids_missing(c.ctx, op.get()) + ", which is missing");
+                      grid_list(c.ctx, op.get(), true) + ", which is missing");
   }
   const std::string route = "from " + from + " to " + to;
   if (!chosen) {
@@ -267,7 +256,7 @@ PjPtr make_operation(Context& c, const PJ* src, const PJ* dst, const double* are
     info.notes.push_back("a more accurate operation " + sk + ": using '" + info.name +
                          "' instead; install the grid (PROJ_DATA or --grid-dir) to use it");
   }
-  const std::string grids = grids_used(c.ctx, chosen.get());
+  const std::string grids = grid_list(c.ctx, chosen.get(), false);
   if (!grids.empty()) info.notes.push_back("grids: " + grids);
   return chosen;
 }
