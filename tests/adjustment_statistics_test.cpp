@@ -318,7 +318,9 @@ void monte_carlo(bool errors_in_variables, std::uint64_t seed) {
 }
 
 TEST(AdjustmentStatisticsPrecision, CovarianceMatchesMonteCarlo) { monte_carlo(false, 8005); }
-TEST(AdjustmentStatisticsPrecision, ErrorsInVariablesCovarianceMatchesMonteCarlo) { monte_carlo(true, 8006); }
+TEST(AdjustmentStatisticsPrecision, ErrorsInVariablesCovarianceMatchesMonteCarlo) {
+  monte_carlo(true, 8006);
+}
 
 // ---- Blunder tests ------------------------------------------------------------------------------
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "georient/error.hpp"
+#include "test_util.hpp"
 
 namespace georient {
 namespace {
@@ -28,17 +29,6 @@ using ::testing::HasSubstr;
 
 constexpr double kMetreTol = 1e-6;  // ECEF/UTM known answers
 constexpr double kDegTol = 1e-9;    // angles
-
-// Expects `statement` to throw georient::Error whose message contains `text`.
-#define EXPECT_ERROR_WITH(statement, text)                 \
-  do {                                                     \
-    try {                                                  \
-      statement;                                           \
-      ADD_FAILURE() << "no georient::Error thrown";        \
-    } catch (const ::georient::Error& e) {                 \
-      EXPECT_THAT(std::string(e.what()), HasSubstr(text)); \
-    }                                                      \
-  } while (0)
 
 void expect_near(const Eigen::Vector3d& got, const Eigen::Vector3d& want, double tol) {
   EXPECT_LE((got - want).cwiseAbs().maxCoeff(), tol)

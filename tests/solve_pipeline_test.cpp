@@ -10,22 +10,13 @@
 
 #include "georient/error.hpp"
 #include "georient/geodesy.hpp"
+#include "test_util.hpp"
 #include "workflow/solve_pipeline.hpp"
 
 namespace georient::solve_stages {
 namespace {
 
 using ::testing::HasSubstr;
-
-#define EXPECT_ERROR_WITH(statement, text)                 \
-  do {                                                     \
-    try {                                                  \
-      statement;                                           \
-      ADD_FAILURE() << "no georient::Error thrown";        \
-    } catch (const ::georient::Error& e) {                 \
-      EXPECT_THAT(std::string(e.what()), HasSubstr(text)); \
-    }                                                      \
-  } while (0)
 
 // A scratch directory removed at the end of the test.
 class SolvePipeline : public ::testing::Test {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "georient/error.hpp"
 #include "georient/transform.hpp"
 
 namespace georient::testing {
@@ -165,3 +166,14 @@ class TempDirTest : public ::testing::Test {
 };
 
 }  // namespace georient::testing
+
+// Expects `statement` to throw georient::Error whose message contains `text`.
+#define EXPECT_ERROR_WITH(statement, text)                            \
+  do {                                                                \
+    try {                                                             \
+      statement;                                                      \
+      ADD_FAILURE() << "no georient::Error thrown";                   \
+    } catch (const ::georient::Error& e) {                            \
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(text)); \
+    }                                                                 \
+  } while (0)
