@@ -30,7 +30,7 @@ if "$georient" solve --help 2>/dev/null | grep -q -- '--plot'; then
     --control-frame geodetic --check CP1,CP2,CP3 --snoop --plot "$tmp/sample_residuals.svg" --quiet
 else
   echo "make-figures.sh: $georient has no --plot; using the QA test program" >&2
-  GEORIENT_QA_OUTPUT_DIR=$tmp "${QA_TEST:-$build/tests/qa_report_test}" \
+  GEORIENT_QA_OUTPUT_DIR=$tmp "${QA_TEST:-$build/tests/georient_unit_tests}" \
     --gtest_filter='QaReport.WritesSampleOutputsOnRequest' >/dev/null
 fi
 

@@ -14,14 +14,24 @@ if(GEORIENT_PCH)
     <string> <vector>)
 endif()
 
-# One test program per library module: georient_add_test(NAME SOURCE...)
+# All unit tests link into ONE program, georient_unit_tests: each module's sources compile as an
+# object library named after the module (georient_add_test(NAME SOURCE...); per-module compile
+# definitions and link libraries go on NAME), and the program links them all. One link instead of
+# one per module: a sanitized link with Ceres, PROJ and GeographicLib takes ~2 s, and CI builds
+# twice. Suite names are unique across modules (test_suite_names), so the CTest names are
+# unchanged: SUITE.TEST, run one at a time with --gtest_filter.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/georient_unit_tests.cpp
+  "// main() is GoogleTest's (GTest::gtest_main); the tests are the modules' object libraries\n")
+add_executable(georient_unit_tests ${CMAKE_CURRENT_BINARY_DIR}/georient_unit_tests.cpp)
+target_link_libraries(georient_unit_tests PRIVATE georient georient_warnings GTest::gmock
+  GTest::gtest_main)
 function(georient_add_test name)
-  add_executable(${name} ${ARGN})
+  add_library(${name} OBJECT ${ARGN})
   target_link_libraries(${name} PRIVATE georient georient_warnings GTest::gmock GTest::gtest_main)
   if(GEORIENT_PCH)
     target_precompile_headers(${name} REUSE_FROM georient_test_pch)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  target_link_libraries(georient_unit_tests PRIVATE ${name})
 endfunction()
 
 georient_add_test(text_test text_test.cpp)
@@ -61,6 +71,7 @@ georient_add_test(qa_report_test qa_report_test.cpp)
 georient_add_test(accuracy_test accuracy_test.cpp)
 target_compile_definitions(qa_report_test PRIVATE GEORIENT_SAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/sample_data")
 target_link_libraries(qa_report_test PRIVATE nlohmann_json::nlohmann_json)
+gtest_discover_tests(georient_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 # The installed package: install into a prefix in the build tree, build examples/consumer
 # against it, run it; check georient.pc (cmake/InstallTest.cmake).
 find_program(GEORIENT_PKG_CONFIG pkg-config)
