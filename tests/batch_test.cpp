@@ -149,6 +149,8 @@ TEST_F(BatchTest, ManifestErrorsNameFileLineAndCause) {
       {"id,model,control\na,m,c\n\nb,m\n", "m.csv:4: 2 fields, but the header on line 1 has 3"},
       {"id,model,control\na,m,c\nb,m,c\na,m,c\n",
        "m.csv:4: duplicate job id \"a\" (first on line 2)"},
+      {"id,model,control\nBlock-1,m,c\nblock-1,m,c\n",
+       "m.csv:3: job id \"block-1\" differs from \"Block-1\" (line 2) only in case"},
       {"id,model,control\n../x,m,c\n", "m.csv:2: column 1 (\"../x\"): id: a job id must be"},
       {"id,model,control\na,,c\n", "m.csv:2: column 2: empty model path"},
       {"id,model,control,kind\na,m,c,simlarity\n",

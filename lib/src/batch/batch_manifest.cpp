@@ -23,6 +23,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "georient/atomic_file.hpp"
 #include "georient/error.hpp"
@@ -331,8 +332,8 @@ Manifest parse_manifest(std::istream& stream, const std::string& display_name,
   m.hash = manifest_hash(bytes);
   std::vector<HeaderColumn> header;  // column index -> meaning
   int header_line = 0;
-  std::map<std::string, std::size_t> column_index;  // lower-case name -> column index
-  std::map<std::string, int> id_lines;
+  std::map<std::string, std::size_t> column_index;              // lower-case name -> column index
+  std::map<std::string, std::pair<std::string, int>> id_lines;  // lower-case id -> (id, line)
   std::string raw;
   int line_no = 0;
   while (std::getline(in, raw)) {
@@ -388,11 +389,23 @@ Manifest parse_manifest(std::istream& stream, const std::string& display_name,
       throw Error(column_where(column_index.at("id")) +
                   ": a job id must be letters, digits, '.', '_', '-', not starting with '.'");
     }
-    if (const auto it = id_lines.find(job.id); it != id_lines.end()) {
-      throw Error(where + ": duplicate job id \"" + job.id + "\" (first on line " +
-                  std::to_string(it->second) + ")");
+    // Keyed by the lower-case id: ids that differ only in case name the same output files on a
+    // case-insensitive file system (Windows, macOS, many shares), where one job's reports would
+    // silently replace the other's.
+    std::string key = job.id;
+    std::transform(key.begin(), key.end(), key.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (const auto it = id_lines.find(key); it != id_lines.end()) {
+      if (it->second.first == job.id) {
+        throw Error(where + ": duplicate job id \"" + job.id + "\" (first on line " +
+                    std::to_string(it->second.second) + ")");
+      }
+      throw Error(where + ": job id \"" + job.id + "\" differs from \"" + it->second.first +
+                  "\" (line " + std::to_string(it->second.second) +
+                  ") only in case: their output files would be the same file on a "
+                  "case-insensitive file system");
     }
-    id_lines[job.id] = line_no;
+    id_lines.emplace(key, std::make_pair(job.id, line_no));
     for (const char* c : {"model", "control"}) {
       if (field(c).empty()) {
         throw Error(where + ": column " + std::to_string(column_index.at(c) + 1) + ": empty " + c +
