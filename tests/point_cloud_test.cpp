@@ -1156,5 +1156,48 @@ TEST_F(PointCloudTest, LasCarriesNormalsAsExtraBytesAndMapsThem) {
   EXPECT_EQ(v[11], 0.0);
 }
 
+// A LAS extra-bytes descriptor with a scale and an offset (options bits 3 and 4): other formats
+// get raw * scale + offset, LAS keeps the raw bytes and the descriptor; a scaled normal is refused.
+TEST_F(PointCloudTest, LasExtraBytesScaleAndOffsetGiveTheValue) {
+  // Sets the scale and offset of the descriptor named `name` in a LAS file made by the writer.
+  const auto scale_descriptor = [&](const std::string& file, const std::string& name) {
+    std::string bytes = slurp(file);
+    const std::size_t at = bytes.find(std::string(name) + '\0');
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t d = at - 4;  // the name is at byte 4 of the 192-byte descriptor
+    bytes[d + 3] = static_cast<char>(bytes[d + 3] | 24);
+    const double scale = 0.5, offset = 10.0;
+    std::memcpy(&bytes[d + 112], &scale, 8);  // LAS is little-endian, like this host
+    std::memcpy(&bytes[d + 136], &offset, 8);
+    put(file, bytes);
+  };
+  put(path("l.xyz"), "x y z label\n1 2 3 7\n4 5 6 -3\n");
+  PointCloudOptions las;
+  las.output_format = PointCloudFormat::kLas;
+  transform_point_cloud(path("l.xyz"), path("l.las"), kIdentity, las);
+  scale_descriptor(path("l.las"), "label");
+  PointCloudOptions text;
+  text.output_format = PointCloudFormat::kText;
+  transform_point_cloud(path("l.las"), path("l.txt"), kIdentity, text);
+  const std::string out = slurp(path("l.txt"));
+  EXPECT_THAT(out, HasSubstr(" 0 0 0 0 0 0 13.5\n"));  // 7 * 0.5 + 10
+  EXPECT_THAT(out, HasSubstr(" 0 0 0 0 0 0 8.5\n"));   // -3 * 0.5 + 10
+  PointCloudOptions ply;
+  ply.output_format = PointCloudFormat::kPlyBinaryLittleEndian;
+  transform_point_cloud(path("l.las"), path("l.ply"), kIdentity, ply);
+  EXPECT_THAT(slurp(path("l.ply")), HasSubstr("property double label\n"));
+  transform_point_cloud(path("l.ply"), path("l2.txt"), kIdentity, text);
+  EXPECT_THAT(slurp(path("l2.txt")), HasSubstr(" 13.5\n"));
+  transform_point_cloud(path("l.las"), path("l2.las"), kIdentity);  // raw bytes + descriptor
+  EXPECT_EQ(slurp(path("l.las")), slurp(path("l2.las")));
+  put(path("n.xyz"), "x y z nx ny nz\n1 2 3 0.6 0.8 0\n");
+  transform_point_cloud(path("n.xyz"), path("n.las"), kIdentity, las);
+  scale_descriptor(path("n.las"), "ny");
+  EXPECT_THAT(error_of([&] { transform_point_cloud(path("n.las"), path("n.txt"), kIdentity); }),
+              HasSubstr(path("n.las") + ": normal field \"ny\" has a scale or offset in its LAS "
+                                        "extra-bytes descriptor"));
+  EXPECT_FALSE(fs::exists(path("n.txt")));
+}
+
 }  // namespace
 }  // namespace georient

@@ -143,6 +143,11 @@ void assign_roles(Layout& l, const std::string& path) {
     if (r < 3 && (f.type == Scalar::kInt64 || f.type == Scalar::kUInt64)) {
       throw Error(path + ": coordinate field \"" + f.name + "\" has a 64-bit integer type");
     }
+    if (r >= 3 && f.scaled) {  // a mapped normal could not be stored back through the scale
+      throw Error(path + ": normal field \"" + f.name +
+                  "\" has a scale or offset in its LAS extra-bytes descriptor, which cannot hold "
+                  "a mapped normal");
+    }
     if (r >= 3 && !is_float(f.type)) {
       throw Error(path + ": normal field \"" + f.name +
                   "\" has an integer type, which cannot hold a mapped normal");

@@ -162,6 +162,11 @@ struct Field {
   Scalar type = Scalar::kFloat64;
   std::size_t offset = 0;  // byte offset in a binary record
   int role = kNoRole;
+  // A LAS extra-bytes field whose descriptor states a scale and/or offset: its value is
+  // raw * scale + add. Formats other than LAS get that value, as a double; LAS keeps the raw bytes
+  // and the descriptor.
+  bool scaled = false;
+  double scale = 1.0, add = 0.0;
 };
 
 // What a LAS header states beyond the fields (point_cloud_las.cpp).

@@ -138,7 +138,8 @@ void las_fields(Layout& l, int format, std::size_t record_length, const std::str
     at += 29;
   }
   // Extra bytes named and typed by an extra-bytes VLR (192-byte descriptors; types 1-10 are the
-  // scalars, raw values: a descriptor's scale/offset is not applied), the rest one byte each.
+  // scalars; options bit 3 / bit 4: a scale at byte 112 / an offset at byte 136 of the
+  // descriptor, value = raw * scale + offset), the rest one byte each.
   static constexpr Scalar kTypes[10] = {
       Scalar::kUInt8, Scalar::kInt8,   Scalar::kUInt16, Scalar::kInt16,   Scalar::kUInt32,
       Scalar::kInt32, Scalar::kUInt64, Scalar::kInt64,  Scalar::kFloat32, Scalar::kFloat64};
@@ -151,6 +152,10 @@ void las_fields(Layout& l, int format, std::size_t record_length, const std::str
     f.name = name;
     f.type = kTypes[type - 1];
     f.offset = at;
+    const int options = static_cast<unsigned char>(descriptors[d + 3]);
+    if ((options & 8) != 0) f.scale = get<double>(descriptors, d + 112);
+    if ((options & 16) != 0) f.add = get<double>(descriptors, d + 136);
+    f.scaled = (options & 24) != 0;
     l.fields.push_back(f);
     at += scalar_size(f.type);
   }

@@ -35,6 +35,7 @@ class FieldWriter : public Writer {
       const Field& f = in.fields[j];
       Scalar t = in_family_ == Family::kText ? Scalar::kFloat64 : f.type;
       if (f.role >= 0 && f.role < 3) t = Scalar::kFloat64;  // see the file comment
+      if (f.scaled) t = Scalar::kFloat64;                   // raw * scale + add
       out_type_.push_back(t);
       if (out_family_ == Family::kPly && ply_scalar_name(t) == nullptr) {
         throw Error(path_ + ": field \"" + f.name +
@@ -110,6 +111,10 @@ class FieldWriter : public Writer {
                 quoted(token) + "): not a value of its type");
   }
 
+  double scaled_value(const char* record, const Field& f) const {
+    return decode_scalar(record + f.offset, f.type, in_swap_) * f.scale + f.add;
+  }
+
   void write_point(const Chunk& c, Index i) {
     const auto ui = static_cast<std::size_t>(i);
     const bool no_return = c.no_return_count > 0 && c.no_return[ui] != 0;
@@ -155,6 +160,8 @@ class FieldWriter : public Writer {
         const int role = in_.fields[j].role;
         if (role >= 0 && !(no_return && role >= 3)) {
           append_role(c, i, j);
+        } else if (record != nullptr && in_.fields[j].scaled) {
+          append_shortest(buffer_, scaled_value(record, in_.fields[j]));
         } else if (record != nullptr) {
           append_scalar_text(record + in_.fields[j].offset, in_.fields[j].type, in_swap_, buffer_);
         } else {
@@ -180,6 +187,8 @@ class FieldWriter : public Writer {
         } else {
           store(v, out_swap_, buffer_);
         }
+      } else if (record != nullptr && f.scaled) {
+        store(scaled_value(record, f), out_swap_, buffer_);
       } else if (record != nullptr) {
         const std::size_t size = scalar_size(f.type);
         const char* src = record + f.offset;
