@@ -147,6 +147,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
+    const detail::MomentsCalibration& c = detail::moments_calibration();
+    std::printf(
+        "\nmoments kernel for N >= 2^18: %s (calibration over %lld points: avx2_fma %.3g ms, "
+        "avx512 %.3g ms)\n",
+        detail::moments_kernel_name(c.large), static_cast<long long>(c.points), c.avx2_ns * 1e-6,
+        c.avx512_ns * 1e-6);
     std::printf(
         "\nRatios of CPU times (same run). time/stream: this benchmark over the streaming "
         "read; umeyama/this: Eigen::umeyama over this benchmark.\n");
@@ -207,7 +213,7 @@ int main(int argc, char** argv) {
        {detail::MomentsKernel::kPortable, detail::MomentsKernel::kAvx2Fma,
         detail::MomentsKernel::kAvx512}) {
     if (!detail::moments_kernel_available(kernel)) continue;
-    for (Eigen::Index n : {4, 8, 16, 32, 64, 100, 1000, 1000000}) {
+    for (Eigen::Index n : {4, 8, 16, 32, 64, 100, 1000, 10000, 100000, 1000000}) {
       benchmark::RegisterBenchmark((std::string("moments_kernel/") +
                                     detail::moments_kernel_name(kernel) + "/" + std::to_string(n))
                                        .c_str(),

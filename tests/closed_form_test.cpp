@@ -490,6 +490,10 @@ TEST(ClosedForm, DualQuaternionWithNormals) {
   const Estimate horn = solve(Method::kHornQuaternion, p, q);
   EXPECT_LE(max_abs_diff(without.similarity.rotation, horn.similarity.rotation), 1e-12);
   EXPECT_LE(max_abs_diff(without.similarity.translation, horn.similarity.translation), 1e-11);
+  // Walker's matrix is alpha I - 2 P (Horn's P), so its eigen-gap, relative, is Horn's.
+  EXPECT_NEAR(without.diagnostics.eigen_gap, horn.diagnostics.eigen_gap,
+              1e-12 * horn.diagnostics.eigen_gap);
+  EXPECT_GT(with.diagnostics.eigen_gap, 0.0);
 }
 
 // Noise-free points, 200 in the unit cube with the axes in `thin_axes` divided by each aspect

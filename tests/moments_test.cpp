@@ -342,6 +342,39 @@ TEST(Moments, EveryKernelReadsNothingPastTheArrays) {
 }
 #endif
 
+// Large arrays run the loop the one-time calibration measured fastest (moments_calibration()),
+// bit for bit; the choice follows its own timings and rule.
+TEST(Moments, LargeArraysRunTheCalibratedKernel) {
+  const detail::MomentsCalibration& c = detail::moments_calibration();
+  EXPECT_TRUE(detail::moments_kernel_available(c.large));
+  const bool avx512 = detail::moments_kernel_available(detail::MomentsKernel::kAvx512);
+  if (avx512) {
+    ASSERT_EQ(c.points, Eigen::Index(1) << 20);
+    ASSERT_GT(c.avx2_ns, 0.0);
+    ASSERT_GT(c.avx512_ns, 0.0);
+    EXPECT_EQ(c.large, c.avx512_ns < 0.9 * c.avx2_ns ? detail::MomentsKernel::kAvx512
+                                                     : detail::MomentsKernel::kAvx2Fma);
+  } else {
+    EXPECT_EQ(c.points, 0);
+    EXPECT_STREQ(detail::moments_kernel_name(c.large),
+                 detail::moments_kernel_name(detail::MomentsKernel::kAuto));
+  }
+  const Eigen::Index n = Eigen::Index(1) << 18;
+  const Eigen::Matrix3Xd p = Eigen::Matrix3Xd::Random(3, n);
+  const Eigen::Matrix3Xd q = (2.0 * p).array() + 1e6;
+  const PointMoments a = compute_moments(p, q);
+  const PointMoments b = detail::compute_moments(p, q, c.large);
+  EXPECT_EQ(a.shifted_cross, b.shifted_cross);
+  EXPECT_EQ(a.shifted_source_scatter, b.shifted_source_scatter);
+  EXPECT_EQ(a.shifted_target_sum, b.shifted_target_sum);
+  if (avx512) {  // just below the limit, still the AVX-512 loop
+    const PointMoments below = compute_moments(p.leftCols(n - 1), q.leftCols(n - 1));
+    const PointMoments ref = detail::compute_moments(p.leftCols(n - 1), q.leftCols(n - 1),
+                                                     detail::MomentsKernel::kAvx512);
+    EXPECT_EQ(below.shifted_cross, ref.shifted_cross);
+  }
+}
+
 TEST(Moments, AutoKernelIsTheBestAvailable) {
   const bool avx2 = detail::moments_kernel_available(detail::MomentsKernel::kAvx2Fma);
   const bool avx512 = detail::moments_kernel_available(detail::MomentsKernel::kAvx512);

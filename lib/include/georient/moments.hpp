@@ -26,10 +26,12 @@
 // With unit weights the loop is picked at run time by CPU check (the build itself stays
 // portable; detail::MomentsKernel): AVX-512F (eight points per step) from 96 points on, AVX2 +
 // FMA (one point per step; up to 256 points it finalises the sums in its registers) below that
-// and for arrays with an outer stride other than 3, else a portable two-lane loop. All give the
-// sums of the scalar reference loop (detail::MomentsKernel::kScalar) to rounding; the tests check
-// that, and docs/PERFORMANCE.md has their measured times.
-// Layer: core (target georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
+// and for arrays with an outer stride other than 3, else a portable two-lane loop. From 2^18
+// points (arrays in main memory) the faster of the AVX-512 and AVX2 loops as measured once on
+// this machine (detail::moments_calibration()): the instruction set alone does not say which. All
+// give the sums of the scalar reference loop (detail::MomentsKernel::kScalar) to rounding; the
+// tests check that, and docs/PERFORMANCE.md has their measured times. Layer: core (target
+// georient_core, sources in lib/src/core/; docs/ARCHITECTURE.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -86,7 +88,8 @@ namespace detail {
 /// 256 points).
 enum class MomentsKernel {
   kAuto,      ///< kAvx512 where the CPU has AVX-512F (checked at run time), else kAvx2Fma where
-              ///< it has AVX2 and FMA, else kPortable; below 96 points kAvx512 runs as kAvx2Fma
+              ///< it has AVX2 and FMA, else kPortable; below 96 points kAvx512 runs as kAvx2Fma,
+              ///< from 2^18 points as moments_calibration().large
   kPortable,  ///< two points per step in SSE2-width lanes; any CPU
   kAvx2Fma,   ///< one point per step in a 4-wide AVX2 register with fused multiply-adds (x86-64)
   kAvx512,    ///< eight points per step, transposed to x, y, z in 8-wide AVX-512 registers
@@ -102,6 +105,18 @@ EnumNames<MomentsKernel> moments_kernel_names();
 const char* moments_kernel_name(MomentsKernel kernel);
 /// Inverse of the table ("auto" gives kAuto); std::nullopt for an unknown name.
 std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name);
+/// The loop kAuto runs for large arrays (from 2^18 points), measured once per process on first
+/// use: where both kAvx512 and kAvx2Fma are available, both are timed (this thread's CPU time,
+/// best of three each, alternately) on two private arrays of 2^20 points (48 MB, written first,
+/// freed after; ~20 ms), and kAvx512 is chosen only when it takes less than 0.9 of kAvx2Fma's
+/// time. Elsewhere `large` is what kAuto resolves to and nothing is timed (points = 0).
+struct MomentsCalibration {
+  MomentsKernel large = MomentsKernel::kPortable;
+  Eigen::Index points = 0;  ///< of each timed array; 0 when nothing was timed
+  double avx2_ns = 0.0;     ///< best time of the kAvx2Fma loop over the arrays
+  double avx512_ns = 0.0;   ///< best time of the kAvx512 loop
+};
+const MomentsCalibration& moments_calibration();
 /// compute_moments() with unit weights through the given loop; Error if it is not available.
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
                              const Eigen::Ref<const Eigen::Matrix3Xd>& target,

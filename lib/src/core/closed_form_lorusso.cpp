@@ -191,44 +191,6 @@ bool top_eigenpair_quartic(const Sym4& k, const double (&coefficients)[4], doubl
   return true;
 }
 
-// [L] §2.4 and eq. 3: Walker, Shao & Volz. With r the rotation quaternion and s the dual part,
-// the residual of a point pair, multiplied on the right by r (which preserves its norm), is
-//   (d - R m - T) ⊗ r = (Q(d) - W(m)) r - 2 s,   with s = T ⊗ r / 2,
-// so   E(r, s) = r^t C1 r - 4 s^t C3 r + 4 W s^t s  (+ the normal term, which has no s),
-//   C1 = sum b (Q(d) - W(m))^t (Q(d) - W(m)) + sum a (Q(n1) - W(n2))^t (Q(n1) - W(n2)),
-//   C3 = sum b (Q(d) - W(m)).
-// Minimising over s under r^t s = 0 gives s = C3 r / (2 W) (r^t C3 r = 0 for pure quaternions),
-// and then E = r^t (C1 - C3^t C3 / W) r: r is the eigenvector of the smallest eigenvalue of that
-// matrix (equivalently the largest of Walker's A = C3^t C3 / W - C1). T = 2 s ⊗ r* = 2 W(r)^t s.
-// The points are those of the moments pass, shifted by a reference data point (not the centroid:
-// with centred data C3 = 0 and the method would reduce to Horn's). The shift bounds the
-// magnitudes by the extent of the data, so UTM/ECEF coordinates lose nothing.
-Eigen::Quaterniond walker_rotation(const PointMoments& m, const NormalPairs* normals,
-                                   Eigen::Vector3d& shifted_translation, double& eigen_gap) {
-  const double w = m.weight_sum;
-  const double sum_sq = m.shifted_source_scatter.trace() + m.shifted_target_scatter.trace();
-  // Q(a)^t Q(a) = W(a)^t W(a) = |a|^2 I for pure a; the cross terms come from sum_qt_w.
-  const Eigen::Matrix4d qtw = sum_qt_w(m.shifted_cross);
-  Eigen::Matrix4d c1 = sum_sq * Eigen::Matrix4d::Identity() - qtw - qtw.transpose();
-  if (normals != nullptr) {
-    for (Eigen::Index i = 0; i < normals->source.cols(); ++i) {
-      const double a = normals->weights.size() == 0 ? 1.0 : normals->weights(i);
-      const Eigen::Matrix4d e =
-          quat_left(normals->target.col(i)) - quat_right(normals->source.col(i));
-      c1 += a * e.transpose() * e;
-    }
-  }
-  const Eigen::Matrix4d c3 = quat_left(m.shifted_target_sum) - quat_right(m.shifted_source_sum);
-  const Eigen::Matrix4d b = c1 - c3.transpose() * c3 / w;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(0.5 * (b + b.transpose()));
-  const Eigen::Vector4d r = eig.eigenvectors().col(0);  // smallest eigenvalue
-  eigen_gap = eig.eigenvalues()(1) - eig.eigenvalues()(0);
-  const Eigen::Vector4d s = c3 * r / (2.0 * w);
-  const Eigen::Vector4d t = 2.0 * quat_right(r.head<3>(), r(3)).transpose() * s;
-  shifted_translation = t.head<3>();
-  return Eigen::Quaterniond(r(3), r(0), r(1), r(2)).normalized();
-}
-
 // [L] §2.3: Horn's unit quaternion; the eigenvector of the largest eigenvalue of P, built from
 // H = M^t exactly as printed in [L] (scalar part first). `upper` bounds that eigenvalue from
 // above: max <R, M> <= sum |q'| |p'| <= sqrt(tr Sp tr Sq) (Cauchy-Schwarz; equal for noise-free
@@ -299,6 +261,85 @@ GEORIENT_ALWAYS_INLINE Eigen::Matrix3d horn_rotation(const Eigen::Matrix3d& m,
   return rotation_from_quaternion(q);
 }
 
+// [L] §2.4 and eq. 3: Walker, Shao & Volz. With r the rotation quaternion and s the dual part,
+// the residual of a point pair, multiplied on the right by r (which preserves its norm), is
+//   (d - R m - T) ⊗ r = (Q(d) - W(m)) r - 2 s,   with s = T ⊗ r / 2,
+// so   E(r, s) = r^t C1 r - 4 s^t C3 r + 4 W s^t s  (+ the normal term, which has no s),
+//   C1 = sum b (Q(d) - W(m))^t (Q(d) - W(m)) + sum a (Q(n1) - W(n2))^t (Q(n1) - W(n2)),
+//   C3 = sum b (Q(d) - W(m)).
+// Minimising over s under r^t s = 0 gives s = C3 r / (2 W) (r^t C3 r = 0 for pure quaternions),
+// and then E = r^t (C1 - C3^t C3 / W) r: r is the eigenvector of the smallest eigenvalue of that
+// matrix (equivalently the largest of Walker's A = C3^t C3 / W - C1). T = 2 s ⊗ r* = 2 W(r)^t s.
+// The points are those of the moments pass, shifted by a reference data point; the shift bounds
+// the magnitudes by the extent of the data, so UTM/ECEF coordinates lose nothing. (With centred
+// data C3 = 0 and the matrix is Horn's up to a shift and a factor: walker_rotation() below.)
+//
+// Walker's matrix by its definition, and its eigenvector r of the smallest eigenvalue (vector part
+// first): the general path, where the quartic declines. Returns C3.
+Eigen::Matrix4d walker_eigenvector_general(const PointMoments& m, const NormalPairs* normals,
+                                           Eigen::Vector4d& r, double* eigen_gap) {
+  const double w = m.weight_sum;
+  const double sum_sq = m.shifted_source_scatter.trace() + m.shifted_target_scatter.trace();
+  // Q(a)^t Q(a) = W(a)^t W(a) = |a|^2 I for pure a; the cross terms come from sum_qt_w.
+  const Eigen::Matrix4d qtw = sum_qt_w(m.shifted_cross);
+  Eigen::Matrix4d c1 = sum_sq * Eigen::Matrix4d::Identity() - qtw - qtw.transpose();
+  if (normals != nullptr) {
+    for (Eigen::Index i = 0; i < normals->source.cols(); ++i) {
+      const double a = normals->weights.size() == 0 ? 1.0 : normals->weights(i);
+      const Eigen::Matrix4d e =
+          quat_left(normals->target.col(i)) - quat_right(normals->source.col(i));
+      c1 += a * e.transpose() * e;
+    }
+  }
+  const Eigen::Matrix4d c3 = quat_left(m.shifted_target_sum) - quat_right(m.shifted_source_sum);
+  const Eigen::Matrix4d b = c1 - c3.transpose() * c3 / w;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(0.5 * (b + b.transpose()));
+  r = eig.eigenvectors().col(0);  // smallest eigenvalue
+  if (eigen_gap != nullptr) *eigen_gap = eig.eigenvalues()(1) - eig.eigenvalues()(0);
+  return c3;
+}
+
+// Walker's rotation and, from its dual part, the translation T~ between the shifted frames.
+// Expanding the definitions above, C1 - C3^t C3 / W = alpha I - 2 P(M') exactly (in Walker's
+// order, vector part first), with alpha = tr Sp + tr Sq + sum a (|n1|^2 + |n2|^2), P Horn's matrix
+// (horn_p()) and M' = M + sum a n1 n2^t the cross covariance with the normal pairs added (C3^t C3 /
+// W is the centring of the shifted sums, as in moments.cpp). So r is Horn's eigenvector of the
+// largest eigenvalue of P(M'), found by the quartic path like horn_quaternion's, and the
+// eigen-gap of Walker's matrix is twice P's. Where the quartic declines, the general path above.
+GEORIENT_ALWAYS_INLINE Eigen::Matrix3d walker_rotation(const PointMoments& m,
+                                                       const NormalPairs* normals,
+                                                       const CrossInvariants& invariants,
+                                                       Eigen::Vector3d& shifted_translation,
+                                                       double* eigen_gap) {
+  Eigen::Matrix3d cross = m.cross_covariance;
+  // Cauchy-Schwarz as for horn_quaternion, plus each normal pair's |n1| |n2|.
+  double upper = std::sqrt(m.source_scatter.trace() * m.target_scatter.trace());
+  CrossInvariants inv = invariants;
+  if (normals != nullptr && normals->source.cols() > 0) {
+    for (Eigen::Index i = 0; i < normals->source.cols(); ++i) {
+      const double a = normals->weights.size() == 0 ? 1.0 : normals->weights(i);
+      cross += a * normals->target.col(i) * normals->source.col(i).transpose();
+      upper += a * normals->target.col(i).norm() * normals->source.col(i).norm();
+    }
+    inv = cross_invariants(cross);
+  }
+  Eigen::Vector4d q;  // Horn's order, scalar part first
+  Eigen::Vector4d r;  // Walker's order, vector part first
+  Eigen::Matrix4d c3;
+  if (horn_eigenvector_by_quartic(cross, inv, upper, q, eigen_gap)) {
+    r << q(1), q(2), q(3), q(0);
+    r /= std::sqrt(r.squaredNorm());
+    if (eigen_gap != nullptr) *eigen_gap *= 2.0;
+    c3 = quat_left(m.shifted_target_sum) - quat_right(m.shifted_source_sum);
+  } else {
+    c3 = walker_eigenvector_general(m, normals, r, eigen_gap);
+  }
+  const Eigen::Vector4d s = c3 * r / (2.0 * m.weight_sum);
+  const Eigen::Vector4d t = 2.0 * quat_right(r.head<3>(), r(3)).transpose() * s;
+  shifted_translation = t.head<3>();
+  return Eigen::Quaterniond(r(3), r(0), r(1), r(2)).normalized().toRotationMatrix();
+}
+
 }  // namespace
 
 Estimate solve_lorusso(Method method, const PointMoments& m, const NormalPairs* normals,
@@ -343,7 +384,7 @@ Estimate solve_lorusso(Method method, const PointMoments& m, const NormalPairs* 
     case Method::kWalkerDualQuaternion: {
       Eigen::Vector3d t_shifted;
       double gap = 0.0;
-      r = walker_rotation(m, normals, t_shifted, gap).toRotationMatrix();
+      r = walker_rotation(m, normals, invariants, t_shifted, options.diagnostics ? &gap : nullptr);
       // The eigen-gap of C1 - C3^t C3 / W is twice that of Horn's P (see the header).
       if (options.diagnostics) e.diagnostics.eigen_gap = gap / (4.0 * prep.svd.singularValues()(0));
       // Back from the shifted frames: q - q_ref = R (p - p_ref) + T~.

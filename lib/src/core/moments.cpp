@@ -4,8 +4,11 @@
 #include "georient/moments.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <string>
+#include <vector>
 
 #include "georient/error.hpp"
 #include "moments_internal.hpp"
@@ -215,6 +218,13 @@ PointMoments accumulate(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
 // crossover is measured in docs/PERFORMANCE.md).
 constexpr Eigen::Index kAvx512MinPoints = 96;
 
+// From this many points (12 MB of coordinates, more than the caches hold) kAuto runs the loop
+// that the calibration measured fastest on arrays in main memory: on the AMD EPYC of
+// docs/PERFORMANCE.md the AVX-512 loop is faster than the AVX2 one in cache (N = 1e5: 0.14 ms
+// against 0.21 ms) but twice as slow from memory (N = 1e6: 3.7 - 5.1 ms against 2.2 ms; the
+// read 1.6 ms), on the Intel Xeon there it is faster in both.
+constexpr Eigen::Index kLargePoints = Eigen::Index(1) << 18;
+
 detail::MomentsKernel resolve(detail::MomentsKernel kernel) {
   if (kernel == detail::MomentsKernel::kAuto) {
     for (detail::MomentsKernel k :
@@ -229,6 +239,63 @@ detail::MomentsKernel resolve(detail::MomentsKernel kernel) {
   return kernel;
 }
 
+// This thread's CPU time in ns (other threads' and the machine's other processes' time does
+// not count; memory stalls do), or the steady clock where POSIX thread clocks are missing.
+double thread_ns() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0) return ts.tv_sec * 1e9 + ts.tv_nsec;
+#endif
+  return std::chrono::duration<double, std::nano>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// The calibration (detail::moments_calibration()): both loops on two private arrays of
+// kCalibrationPoints points (48 MB, beyond the last-level cache of the machines measured, as the
+// arrays of a large call are), alternately, three times each; the best time of each counts.
+// AVX-512 is chosen only when it is clearly faster (below kPreferAvx512 of the AVX2 loop's time),
+// so the choice does not flip between runs on a machine where they are close.
+constexpr Eigen::Index kCalibrationPoints = Eigen::Index(1) << 20;
+constexpr double kPreferAvx512 = 0.9;
+
+detail::MomentsCalibration calibrate() {
+  detail::MomentsCalibration c;
+  c.points = 0;
+  c.large = resolve(detail::MomentsKernel::kAuto);
+  if (c.large != detail::MomentsKernel::kAvx512) return c;  // nothing to choose between
+  // Written, not only allocated: untouched pages all map to one zero page, which stays cached.
+  Eigen::Matrix3Xd p(3, kCalibrationPoints), q(3, kCalibrationPoints);
+  for (Eigen::Index i = 0; i < kCalibrationPoints; ++i) {
+    const double x = static_cast<double>(i % 1021);
+    p.col(i) << x, 0.5 * x, 1.0 - x;
+    q.col(i) << 2.0 - x, x, 0.25 * x;
+  }
+  const Eigen::Vector3d ps = p.col(0), qs = q.col(0);
+  double best[2] = {HUGE_VAL, HUGE_VAL};
+  volatile double sink = 0.0;  // keeps the sums alive
+  for (int round = 0; round < 3; ++round) {
+    for (int k = 0; k < 2; ++k) {
+      Sums sums;
+      const double start = thread_ns();
+#if GEORIENT_MOMENTS_AVX2
+      if (k == 0) {
+        unweighted_avx2(p.data(), 3, q.data(), 3, 0, kCalibrationPoints, ps, qs, sums);
+      } else {
+        unweighted_avx512(p.data(), q.data(), 0, kCalibrationPoints, ps, qs, sums);
+      }
+#endif
+      best[k] = std::min(best[k], thread_ns() - start);
+      sink = sink + sums.v[kCross];
+    }
+  }
+  c.points = kCalibrationPoints;
+  c.avx2_ns = best[0];
+  c.avx512_ns = best[1];
+  c.large = best[1] < kPreferAvx512 * best[0] ? detail::MomentsKernel::kAvx512
+                                              : detail::MomentsKernel::kAvx2Fma;
+  return c;
+}
 }  // namespace
 
 namespace detail {
@@ -273,6 +340,11 @@ std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name) {
   return moments_kernel_names().from_name(name);
 }
 
+const MomentsCalibration& moments_calibration() {
+  static const MomentsCalibration c = calibrate();  // once, thread-safe
+  return c;
+}
+
 PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
                              const Eigen::Ref<const Eigen::Matrix3Xd>& target,
                              MomentsKernel kernel) {
@@ -280,9 +352,12 @@ PointMoments compute_moments(const Eigen::Ref<const Eigen::Matrix3Xd>& source,
   // kAuto is resolved once (the CPU does not change), so no CPU check lies on the per-call path.
   static const MomentsKernel best = resolve(MomentsKernel::kAuto);
   MomentsKernel resolved = kernel == MomentsKernel::kAuto ? best : resolve(kernel);
-  if (kernel == MomentsKernel::kAuto && resolved == MomentsKernel::kAvx512 &&
-      source.cols() < kAvx512MinPoints) {
-    resolved = MomentsKernel::kAvx2Fma;  // small counts: the AVX2 loop is faster
+  if (kernel == MomentsKernel::kAuto && resolved == MomentsKernel::kAvx512) {
+    if (source.cols() < kAvx512MinPoints) {
+      resolved = MomentsKernel::kAvx2Fma;  // small counts: the AVX2 loop is faster
+    } else if (source.cols() >= kLargePoints) {
+      resolved = moments_calibration().large;  // from memory: the loop measured fastest here
+    }
   }
   return accumulate(source, target, nullptr, resolved);
 }
