@@ -348,12 +348,14 @@ TEST(Moments, LargeArraysRunTheCalibratedKernel) {
   const detail::MomentsCalibration& c = detail::moments_calibration();
   EXPECT_TRUE(detail::moments_kernel_available(c.large));
   const bool avx512 = detail::moments_kernel_available(detail::MomentsKernel::kAvx512);
-  if (avx512) {
+  if (avx512 && c.points != 0) {  // (points = 0: the 48 MB could not be allocated)
     ASSERT_EQ(c.points, Eigen::Index(1) << 20);
     ASSERT_GT(c.avx2_ns, 0.0);
     ASSERT_GT(c.avx512_ns, 0.0);
     EXPECT_EQ(c.large, c.avx512_ns < 0.9 * c.avx2_ns ? detail::MomentsKernel::kAvx512
                                                      : detail::MomentsKernel::kAvx2Fma);
+  } else if (avx512) {
+    EXPECT_EQ(c.large, detail::MomentsKernel::kAvx2Fma);
   } else {
     EXPECT_EQ(c.points, 0);
     EXPECT_STREQ(detail::moments_kernel_name(c.large),

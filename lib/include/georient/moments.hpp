@@ -109,7 +109,8 @@ std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name);
 /// use: where both kAvx512 and kAvx2Fma are available, both are timed (this thread's CPU time,
 /// best of three each, alternately) on two private arrays of 2^20 points (48 MB, written first,
 /// freed after; ~20 ms), and kAvx512 is chosen only when it takes less than 0.9 of kAvx2Fma's
-/// time. Elsewhere `large` is what kAuto resolves to and nothing is timed (points = 0).
+/// time (if the 48 MB cannot be allocated, kAvx2Fma untimed). Elsewhere `large` is what kAuto
+/// resolves to and nothing is timed (points = 0).
 struct MomentsCalibration {
   MomentsKernel large = MomentsKernel::kPortable;
   Eigen::Index points = 0;  ///< of each timed array; 0 when nothing was timed

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -265,7 +266,14 @@ detail::MomentsCalibration calibrate() {
   c.large = resolve(detail::MomentsKernel::kAuto);
   if (c.large != detail::MomentsKernel::kAvx512) return c;  // nothing to choose between
   // Written, not only allocated: untouched pages all map to one zero page, which stays cached.
-  Eigen::Matrix3Xd p(3, kCalibrationPoints), q(3, kCalibrationPoints);
+  Eigen::Matrix3Xd p, q;
+  try {
+    p.resize(3, kCalibrationPoints);
+    q.resize(3, kCalibrationPoints);
+  } catch (const std::bad_alloc&) {  // no 48 MB to spare: the AVX2 loop, fast everywhere
+    c.large = detail::MomentsKernel::kAvx2Fma;
+    return c;
+  }
   for (Eigen::Index i = 0; i < kCalibrationPoints; ++i) {
     const double x = static_cast<double>(i % 1021);
     p.col(i) << x, 0.5 * x, 1.0 - x;
