@@ -110,7 +110,10 @@ std::optional<MomentsKernel> moments_kernel_from_name(std::string_view name);
 /// best of three each, alternately) on two private arrays of 2^20 points (48 MB, written first,
 /// freed after; ~20 ms), and kAvx512 is chosen only when it takes less than 0.9 of kAvx2Fma's
 /// time (if the 48 MB cannot be allocated, kAvx2Fma untimed). Elsewhere `large` is what kAuto
-/// resolves to and nothing is timed (points = 0).
+/// resolves to and nothing is timed (points = 0). The two loops add in different orders, so
+/// where their times are close (near 0.9) two processes on one machine may choose differently
+/// and give moments of 2^18+ points that differ at rounding (not beyond the tests' tolerances);
+/// detail::compute_moments with an explicit kernel is reproducible bit for bit.
 struct MomentsCalibration {
   MomentsKernel large = MomentsKernel::kPortable;
   Eigen::Index points = 0;  ///< of each timed array; 0 when nothing was timed
