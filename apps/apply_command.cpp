@@ -316,11 +316,9 @@ int run(const ApplyArgs& a) {
   const Frame out_frame = a.to.empty() ? file_frame(tf.target_frame, a.transform, "target_frame")
                                        : frame_option(a.to, "--to");
   if (a.sigma && !tf.covariance) {
-    throw Error(
-        a.transform +
-        ": --sigma: no \"covariance\" in this transform file (it comes from a solve "
-        "with an adjustment: solve --refine, --snoop or --robust with --transform-out; not yet for "
-        "held parameters, --kind site4/site5/translation or --fix)");
+    throw Error(a.transform +
+                ": --sigma: no \"covariance\" in this transform file (it comes from a solve "
+                "with an adjustment: solve --refine, --snoop or --robust with --transform-out)");
   }
   if (cloud_out) {
     const CloudMap map(tf, out_frame);

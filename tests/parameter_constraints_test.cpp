@@ -14,6 +14,7 @@
 #include "georient/adjustment_statistics.hpp"
 #include "georient/error.hpp"
 #include "georient/refine.hpp"
+#include "georient/transform_file.hpp"
 #include "test_util.hpp"
 
 namespace georient {
@@ -177,6 +178,34 @@ TEST(ParameterConstraintsClosedForm, TranslationAndKnownScaleAreWeightedMeans) {
   EXPECT_LT((one.similarity.translation - (q.col(0) - p.col(0))).norm(), 1e-12);
 }
 
+// The reports name the start by these words (SolveReport::estimate): one per branch.
+TEST(ParameterConstraintsClosedForm, DescribesTheStartItComputed) {
+  std::mt19937_64 rng(17);
+  const Eigen::Matrix3Xd p = random_points(rng, 5, 50.0);
+  const Eigen::Matrix3Xd q = ((1.0002 * rot_z(0.3)) * p).colwise() + Eigen::Vector3d(1, 2, 3);
+  const Eigen::VectorXd w = Eigen::VectorXd::Ones(5);
+  auto words = [&](TransformType type, const char* fix) {
+    const ConstrainedStart c =
+        constrained_closed_form(p, q, w, type, parse_parameter_constraints(fix));
+    EXPECT_TRUE(c.ok()) << c.reason;
+    return c.description;
+  };
+  EXPECT_EQ(words(TransformType::kRigid, "rx,ry,rz"),
+            "translation only (R = I), the shifts from the weighted centroids");
+  EXPECT_EQ(words(TransformType::kSimilarity, "rx,ry,rz"),
+            "translation only (R = I), the scale from the centred moments, the shifts from the "
+            "weighted centroids");
+  EXPECT_EQ(words(TransformType::kSimilarity, "rx,ry"),
+            "rotation about the vertical by a 2-D Procrustes in the horizontal plane, the scale "
+            "from all three axes at it, the shifts from the weighted centroids");
+  EXPECT_EQ(words(TransformType::kRigid, "rx,tz=3"),
+            "the SVD (Kabsch) rotation of the centred moments with the held angles set to 0, the "
+            "free shifts from the weighted centroids");
+  EXPECT_EQ(words(TransformType::kSimilarity, "scale=1.0002"),
+            "the SVD (Kabsch) rotation of the centred moments, the shifts from the weighted "
+            "centroids");
+}
+
 TEST(ParameterConstraintsClosedForm, RefusesPointSetsThatCannotDetermineTheModel) {
   const ParameterConstraints site = constrained_model_constraints(ConstrainedModel::kSite4);
   Eigen::Matrix3Xd p(3, 2), q(3, 2);
@@ -316,6 +345,127 @@ TEST(ParameterConstraintsMonteCarlo, Site5) {
 }
 TEST(ParameterConstraintsMonteCarlo, TranslationOnly) {
   constrained_monte_carlo(ConstrainedModel::kTranslation, 61);
+}
+
+// The covariance a held-parameter solve writes into the transform file (the full model's
+// parameters, AdjustmentStatistics::full_covariance): the standard deviations it propagates to
+// transformed points (fit_covariance_at, as `apply --sigma` does) match the sample standard
+// deviations of the points mapped by the re-solved transforms within 10 % (1000 trials: the
+// sampling error of an SD is ~2.2 %), at the block's centre, a corner and a point far outside;
+// the full parameters the held ones fix have exactly zero variance and covariance.
+void held_propagation_monte_carlo(TransformType type, const ParameterConstraints& c,
+                                  const Eigen::Matrix3d& r, double s,
+                                  const std::vector<int>& zero_rows, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Eigen::Index n = 8;
+  const Eigen::Matrix3Xd p = random_points(rng, n, 150.0, Eigen::Vector3d(1000, 2000, 100));
+  Eigen::Vector3d t(500000.0, 5500000.0, 300.0);
+  for (int k = 0; k < 3; ++k) {
+    if (c.fixed[3 + k]) t[k] = c.value[3 + k];
+  }
+  const SimilarityTransform truth(s, r, t);
+  const Eigen::Matrix3Xd clean = ((s * r) * p).colwise() + t;
+  std::vector<Eigen::Matrix3d> cov, chol;
+  std::uniform_real_distribution<double> un(0.01, 0.04);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Matrix3d g = testing::random_rotation(rng);
+    const Eigen::Vector3d sd(un(rng), un(rng), un(rng));
+    cov.push_back(g * sd.cwiseAbs2().asDiagonal() * g.transpose());
+    chol.emplace_back(cov.back().llt().matrixL());
+  }
+  Eigen::Matrix3Xd query(3, 3);
+  query.col(0) = Eigen::Vector3d(1000, 2000, 100);
+  query.col(1) = Eigen::Vector3d(1150, 2150, 250);
+  query.col(2) = Eigen::Vector3d(1600, 1400, -300);  // far outside the block
+  const int trials = 1000;
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Eigen::Matrix3Xd> mapped(3, Eigen::Matrix3Xd(3, trials));
+  Eigen::Matrix3Xd propagated = Eigen::Matrix3Xd::Zero(3, 3);  // mean a-priori variances
+  RefineOptions o;
+  o.type = type;
+  o.fixed = c;
+  const std::size_t full = type == TransformType::kSimilarity ? 7 : 6;
+  for (int trial = 0; trial < trials; ++trial) {
+    Observations obs;
+    obs.source = p;
+    obs.target = clean;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      obs.target.col(i) += chol[i] * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    }
+    obs.target_covariances = cov;
+    const ConstrainedStart cf =
+        constrained_closed_form(obs.source, obs.target, obs.reference_weights(), type, c);
+    ASSERT_TRUE(cf.ok()) << cf.reason;
+    const RefineResult res = refine(obs, cf.similarity, o);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
+    const AdjustmentStatistics& st = *res.statistics;
+    ASSERT_EQ(st.full_parameter_names.size(), full);
+    ASSERT_EQ(st.full_covariance.rows(), static_cast<Eigen::Index>(full));
+    for (int k : zero_rows) {  // exactly zero, through the file's text too
+      ASSERT_TRUE((st.full_covariance.row(k).array() == 0.0).all()) << k;
+      ASSERT_TRUE((st.full_covariance.col(k).array() == 0.0).all()) << k;
+    }
+    TransformFile tf;
+    tf.type = type;
+    tf.similarity = res.transform.similarity;
+    TransformCovariance tc;
+    tc.parameters = st.full_parameter_names;
+    tc.source_reference = st.source_reference;
+    tc.reference_image = tf.similarity * st.source_reference;
+    tc.matrix = st.full_covariance / st.variance_factor;  // a priori: sigma0 = 1
+    tf.covariance = tc;
+    if (trial == 0) {  // the file reads back with the same matrix, zeros included
+      const TransformFile back = parse_transform_file(transform_file_to_json(tf), "t.json");
+      ASSERT_TRUE(back.covariance);
+      EXPECT_EQ(back.covariance->parameters, tc.parameters);
+      EXPECT_TRUE(back.covariance->matrix == tc.matrix);
+    }
+    for (int q = 0; q < 3; ++q) {
+      mapped[q].col(trial) = res.transform.similarity * Eigen::Vector3d(query.col(q));
+      propagated.col(q) += fit_covariance_at(tf, query.col(q)).diagonal();
+    }
+  }
+  for (int q = 0; q < 3; ++q) {
+    const Eigen::Vector3d mean = mapped[q].rowwise().mean();
+    const Eigen::Vector3d sample_sd =
+        ((mapped[q].colwise() - mean).rowwise().squaredNorm() / (trials - 1)).cwiseSqrt();
+    const Eigen::Vector3d reported = (propagated.col(q) / trials).cwiseSqrt();
+    for (int a = 0; a < 3; ++a) {
+      std::printf(
+          "[held propagation %s] point %d axis %d: sample sd %.4e, propagated %.4e "
+          "(ratio %.3f)\n",
+          c.to_text().c_str(), q, a, sample_sd[a], reported[a], sample_sd[a] / reported[a]);
+      EXPECT_NEAR(sample_sd[a] / reported[a], 1.0, 0.10) << "point " << q << " axis " << a;
+    }
+  }
+}
+
+TEST(ParameterConstraintsCovariance, Site4PropagatesLikeTheResolvedTransforms) {
+  held_propagation_monte_carlo(TransformType::kRigid,
+                               constrained_model_constraints(ConstrainedModel::kSite4), rot_z(-1.1),
+                               1.0, {0, 1}, 71);
+}
+TEST(ParameterConstraintsCovariance, Site5PropagatesLikeTheResolvedTransforms) {
+  held_propagation_monte_carlo(TransformType::kSimilarity,
+                               constrained_model_constraints(ConstrainedModel::kSite5), rot_z(0.4),
+                               0.99995, {0, 1}, 72);
+}
+TEST(ParameterConstraintsCovariance, TranslationOnlyPropagatesLikeTheResolvedTransforms) {
+  held_propagation_monte_carlo(TransformType::kRigid,
+                               constrained_model_constraints(ConstrainedModel::kTranslation),
+                               Eigen::Matrix3d::Identity(), 1.0, {0, 1, 2}, 73);
+}
+TEST(ParameterConstraintsCovariance, KnownScalePropagatesLikeTheResolvedTransforms) {
+  std::mt19937_64 rng(74);
+  held_propagation_monte_carlo(TransformType::kSimilarity,
+                               parse_parameter_constraints("scale=1.0000123"),
+                               testing::random_rotation(rng), 1.0000123, {6}, 75);
+}
+// A held shift and a held single angle: T0_z moves with the rotation (no zero row), omega_x
+// with ry and rz (the Euler rates), yet the propagation still matches.
+TEST(ParameterConstraintsCovariance, HeldShiftAndAnglePropagateLikeTheResolvedTransforms) {
+  held_propagation_monte_carlo(TransformType::kSimilarity, parse_parameter_constraints("ry,tz=7"),
+                               rotation_from_omega_phi_kappa({0.01, 0.0, 0.3}), 1.0003, {}, 76);
 }
 
 }  // namespace

@@ -200,6 +200,7 @@ TEST(Workflow, TransformFileCarriesTheAdjustmentsCovariance) {
       parse_transform_file(transform_file_to_json(make_transform_file(r)), "t.json");
   ASSERT_TRUE(tf.covariance);
   EXPECT_EQ(tf.covariance->parameters, st.parameter_names);
+  EXPECT_TRUE(tf.covariance->matrix == st.covariance);  // the full model's own: unchanged
   // At the reference point p0 the propagated SD is the adjustment's translation SD, exactly.
   const Eigen::Vector3d at_p0 = fit_covariance_at(tf, st.source_reference).diagonal().cwiseSqrt();
   for (int a = 0; a < 3; ++a) {
@@ -242,6 +243,78 @@ TEST(Workflow, TransformFileCarriesTheAdjustmentsCovariance) {
       make_transform_file(run_solve(sample_request("control_geodetic.csv", Frame::geodetic())));
   EXPECT_FALSE(plain.covariance);
   EXPECT_THROW(apply_covariance(plain, Frame::geodetic(), model, model), Error);
+}
+
+// With held parameters the transform file carries the covariance in the full model's
+// parameters (AdjustmentStatistics::full_covariance): what the held ones fix has zero variance,
+// at p0 the propagated SD is the adjustment's translation SD, and a translation-only solve
+// gives every mapped point that same SD.
+TEST(Workflow, TransformFileOfHeldParametersCarriesTheirCovariance) {
+  struct Case {
+    ConstrainedModel model;
+    std::vector<int> zero;  // rows of the file's matrix that must be exactly zero
+  };
+  for (const Case& c :
+       {Case{ConstrainedModel::kSite4, {0, 1}}, Case{ConstrainedModel::kSite5, {0, 1}},
+        Case{ConstrainedModel::kTranslation, {0, 1, 2}}}) {
+    SolveRequest q = sample_request("control_utm32n.csv", Frame::utm(32, true));
+    q.check_ids.emplace_back("GCP07");
+    q.transform_type = constrained_model_type(c.model);
+    q.fixed = constrained_model_constraints(c.model);
+    q.adjustment.refine = true;
+    const SolveReport r = run_solve(q);
+    ASSERT_TRUE(r.ok()) << r.reason;
+    ASSERT_TRUE(r.refinement && r.refinement->statistics && r.refinement->statistics->ok());
+    const AdjustmentStatistics& st = *r.refinement->statistics;
+    const TransformFile tf =
+        parse_transform_file(transform_file_to_json(make_transform_file(r)), "t.json");
+    ASSERT_TRUE(tf.covariance) << constrained_model_name(c.model);
+    EXPECT_EQ(tf.covariance->parameters, st.full_parameter_names);
+    EXPECT_EQ(tf.covariance->parameters.size(),
+              q.transform_type == TransformType::kSimilarity ? 7u : 6u);
+    EXPECT_TRUE(tf.covariance->matrix == st.full_covariance);
+    for (int k : c.zero) {
+      EXPECT_TRUE((tf.covariance->matrix.row(k).array() == 0.0).all()) << k;
+      EXPECT_TRUE((tf.covariance->matrix.col(k).array() == 0.0).all()) << k;
+    }
+    EXPECT_GT(tf.covariance->matrix.diagonal().segment<3>(3).minCoeff(), 0.0);  // T0
+    if (c.model != ConstrainedModel::kTranslation) {
+      EXPECT_GT(tf.covariance->matrix(2, 2), 0.0);  // omega_z: the rotation about the vertical
+    }
+    if (c.model == ConstrainedModel::kSite5) {
+      EXPECT_GT(tf.covariance->matrix(6, 6), 0.0);
+    }
+    const Eigen::Vector3d at_p0 = fit_covariance_at(tf, st.source_reference).diagonal().cwiseSqrt();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(at_p0(a), st.translation_sd_m(a), 1e-12 * st.translation_sd_m(a)) << a;
+    }
+    // Every control point: the file's propagation is the adjustment's own precision of the
+    // adjusted point (a different formula, on the free parameters; per-point ENU axes, which
+    // differ from the fit frame's by ~0.005 deg: 1e-3).
+    int compared = 0;
+    for (const PointResidual& p : r.points) {
+      if (p.statistics_index < 0) continue;
+      const Eigen::Vector3d want =
+          st.points[static_cast<std::size_t>(p.statistics_index)].adjusted_sd;
+      const Eigen::Vector3d got = fit_covariance_at(tf, p.model).diagonal().cwiseSqrt();
+      EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-3 * want.maxCoeff()) << p.id;
+      ++compared;
+    }
+    EXPECT_EQ(compared, 11);
+    Eigen::Matrix3Xd model(3, 2);
+    model.col(0) = r.points.front().model;
+    model.col(1) = r.points.back().model;
+    const Frame fit = parse_frame(tf.effective_fit_frame());
+    const std::vector<Eigen::Matrix3d> cov =
+        apply_covariance(tf, fit, model, apply_transform(tf, fit, model));
+    if (c.model == ConstrainedModel::kTranslation) {
+      EXPECT_TRUE(cov[0] == cov[1]);  // the same SD everywhere: the translation's
+      EXPECT_LT((cov[0].diagonal().cwiseSqrt() - st.translation_sd_m).norm(),
+                1e-12 * st.translation_sd_m.norm());
+    } else {
+      EXPECT_FALSE(cov[0] == cov[1]);  // the rotation's share grows with the distance from p0
+    }
+  }
 }
 
 TEST(Workflow, LargeJobsAreNotCertifiedAndSayWhy) {

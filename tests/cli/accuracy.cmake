@@ -60,13 +60,9 @@ cli_case(accuracy.apply_sigma_cloud_refused REQUIRES cli_accuracy
   -- ${_bin} apply ${_acc}/refined.transform.json ${_sample}/model_cloud.ply ${_acc}/refused.ply
   --sigma)
 
-# Held parameters (--kind site4/site5/translation, --fix): the transform file carries no
-# covariance (their parameterization is not propagated), so apply --sigma refuses, saying why.
+# Held parameters (--kind site4/site5/translation, --fix): the transform file carries their
+# covariance too; apply --sigma with it is in survey.cmake (survey.apply_sigma_held_scale).
 cli_case(accuracy.held_solve SETUP cli_accuracy_held REQUIRES cli_accuracy_dir
   ARGS --exit 0 -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv
   --control-frame utm:32N --quiet --refine --fix scale=23.5 --transform-out
   ${_acc}/held.transform.json)
-cli_case(accuracy.apply_sigma_held_refused REQUIRES cli_accuracy_held
-  ARGS --exit 1 --no-file ${_acc}/held.csv
-  --stderr "held.transform.json: --sigma: no \"covariance\" .*not yet for held parameters"
-  -- ${_bin} apply ${_acc}/held.transform.json ${_sample}/model.csv ${_acc}/held.csv --sigma)

@@ -214,6 +214,19 @@ struct AdjustmentStatistics {
   Eigen::MatrixXd correlation;            ///< Q_xx(i,j) / sqrt(Q_xx(i,i) Q_xx(j,j))
   Eigen::VectorXd parameter_sd;           ///< sqrt(diag(covariance)), in parameter units
   Eigen::VectorXd parameter_sd_a_priori;  ///< sqrt(diag(cofactor))
+  /// The a-posteriori covariance in the FULL model's parameters, the parameterization of the
+  /// transform file's "covariance" (transform_file.hpp): omega_x omega_y omega_z T0_x T0_y T0_z
+  /// (log_scale for a similarity), a11 ... a33 T0 for an affine map. Without held parameters
+  /// these are parameter_names and covariance themselves. With held parameters (whose own
+  /// parameters are the angles of R = Rx Ry Rz) it is J covariance J^T, J = d(full)/d(free) at
+  /// the estimate: omega = E d(rx, ry, rz) (E the Euler-rate matrix of R = Rx Ry Rz), T0_k of a
+  /// free t_k is the free T0_k, T0_k of a held t_k moves with rotation and scale as (s R p0)_k.
+  /// A full parameter that the held ones fix has an exactly zero row and column: log_scale with
+  /// the scale held, omega with all rotations held, omega_x and omega_y with rx and ry held (a
+  /// held single angle other than that pair leaves omega free in general: omega is about the
+  /// fit frame's axes after R, not an Euler angle).
+  std::vector<std::string> full_parameter_names;
+  Eigen::MatrixXd full_covariance;
 
   /// A-posteriori standard deviations in survey units (rigid/similarity; NaN where not a
   /// parameter).

@@ -88,6 +88,10 @@ struct ConstrainedStart {
   std::string reason;  ///< empty when ok: why the points cannot determine the model
   bool ok() const { return reason.empty(); }
   bool exact = false;  ///< the least-squares optimum itself (no refinement needed for it)
+  /// How the start was computed, in words for the reports ("rotation about the vertical by a
+  /// 2-D Procrustes in the horizontal plane, shifts from the weighted centroids"); empty when
+  /// not ok.
+  std::string description;
   SimilarityTransform similarity;
 };
 

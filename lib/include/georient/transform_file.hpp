@@ -55,6 +55,11 @@
 //       "variance_factor": 1.07                   sigma0^2 of the adjustment (matrix / it =
 //     }                                           the a-priori covariance)
 //
+// A solve with held parameters (--kind site4|site5|translation, --fix) writes the same seven (six
+// for rigid) parameters, mapped from its own (AdjustmentStatistics::full_covariance): what the
+// held ones fix has zero rows and columns, exactly (log_scale with the scale held; omega_x and
+// omega_y for site4/site5; all of omega for translation only).
+//
 // The parameters are increments at the estimate: omega a small rotation (radians) about the fit
 // frame's x, y, z axes applied after R, T0 the image of p0 (fit units), log_scale the natural log
 // of the scale factor; an affine map has a11 ... a33 (row-major increments of A) instead of omega

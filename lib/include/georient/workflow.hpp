@@ -192,7 +192,11 @@ struct SolveReport {
   /// When the job ran, UTC, ISO 8601 to the second ("2026-12-15T10:12:00Z"); shown by the HTML
   /// report only, so that the text and JSON reports of a job are reproducible.
   std::string created_utc;
-  Estimate estimate;  ///< closed form (the initial estimate of an adjustment): status, reason
+  /// Closed form (the initial estimate of an adjustment): status, reason. With held parameters
+  /// it is the constrained closed form or start of parameter_constraints.hpp, not `method`'s,
+  /// and its summary says which ("constrained closed form (held rx=0,ry=0): rotation about the
+  /// vertical by a 2-D Procrustes ..."); initial_estimate_name() below names it.
+  Estimate estimate;
   /// Geometry of the points of the final fit, when it is not the closed form's point set (points
   /// were rejected): the closed form's Diagnostics computed on the kept points.
   std::optional<Diagnostics> final_diagnostics;
@@ -271,6 +275,10 @@ SolveReport run_solve(const SolveRequest& request);
 
 /// The transform file `apply` reads: model frame -> fit frame (-> control frame).
 TransformFile make_transform_file(const SolveReport& report);
+
+/// What the initial estimate of an adjustment was, for the reports: "closed form arun_svd", or
+/// with held parameters the constrained start's summary (SolveReport::estimate).
+std::string initial_estimate_name(const SolveReport& report);
 
 /// The held parameters in words for the reports ("site5: rotation about the vertical, 3 shifts
 /// and the scale; held rx=0, ry=0 (z is the vertical of the fit frame)"); "" when none is held.

@@ -227,6 +227,36 @@ void point_reliability(const Eigen::Matrix3d& weight, const Eigen::MatrixXd& des
   ps.vertical_95 = ctx.vertical_factor * ps.adjusted_sd[2];
 }
 
+// The covariance of a constrained adjustment in the full model's parameters (omega, T0, log s;
+// AdjustmentStatistics::full_covariance): J C J^T with J's column j the derivative of the full
+// parameters by free parameter free_columns[j] (rx ry rz, T0_x T0_y T0_z, log s).
+void full_model_covariance(AdjustmentStatistics& st, const std::vector<int>& free_columns,
+                           const Eigen::Matrix3d& euler,
+                           const Eigen::Matrix<double, 3, 7>& held_rows) {
+  const bool similarity = st.type == TransformType::kSimilarity;
+  const Eigen::Index full = similarity ? 7 : 6;
+  st.full_parameter_names = {"omega_x", "omega_y", "omega_z", "T0_x", "T0_y", "T0_z"};
+  if (similarity) st.full_parameter_names.emplace_back("log_scale");
+  const Eigen::Index u = static_cast<Eigen::Index>(free_columns.size());
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(full, u);
+  for (Eigen::Index col = 0; col < u; ++col) {
+    const int k = free_columns[static_cast<std::size_t>(col)];
+    j.block<3, 1>(3, col) = held_rows.col(k);  // T0_k of a held t_k: d(s R p0)_k
+    if (k < 3) j.block<3, 1>(0, col) = euler.col(k);
+    if (k >= 3) j(k, col) = 1.0;  // a free T0_k, or log s
+  }
+  Eigen::MatrixXd c = j * st.covariance * j.transpose();
+  c = 0.5 * (c + c.transpose()).eval();
+  // A full parameter no free one moves: exactly zero (not a -0 or a rounding residue).
+  for (Eigen::Index r = 0; r < full; ++r) {
+    if (j.row(r).cwiseAbs().maxCoeff() == 0.0) {
+      c.row(r).setZero();
+      c.col(r).setZero();
+    }
+  }
+  st.full_covariance = std::move(c);
+}
+
 }  // namespace
 
 AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
@@ -278,7 +308,9 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
       free_columns.push_back(k);
       st.parameter_names.emplace_back(all[k]);
     }
-    const OmegaPhiKappa opk = omega_phi_kappa_from_rotation(transform.similarity.rotation);
+    OmegaPhiKappa opk = omega_phi_kappa_from_rotation(transform.similarity.rotation);
+    if (fixed.is_fixed(HelmertParameter::kRx)) opk.omega = fixed.value_of(HelmertParameter::kRx);
+    if (fixed.is_fixed(HelmertParameter::kRy)) opk.phi = fixed.value_of(HelmertParameter::kRy);
     const Eigen::Matrix3d rx = Eigen::AngleAxisd(opk.omega, Eigen::Vector3d::UnitX()).matrix();
     const Eigen::Matrix3d ry = Eigen::AngleAxisd(opk.phi, Eigen::Vector3d::UnitY()).matrix();
     euler.col(1) = rx * Eigen::Vector3d::UnitY();
@@ -388,6 +420,12 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
   st.parameter_sd_a_priori = st.cofactor.diagonal().cwiseSqrt();
   const Eigen::VectorXd inv_sd = st.parameter_sd_a_priori.cwiseInverse();
   st.correlation = inv_sd.asDiagonal() * st.cofactor * inv_sd.asDiagonal();
+  if (constrained) {
+    full_model_covariance(st, free_columns, euler, held_rows);
+  } else {
+    st.full_parameter_names = st.parameter_names;
+    st.full_covariance = st.covariance;
+  }
 
   const auto r = static_cast<double>(st.redundancy);
   st.chi2_lower = chi_square_quantile(0.5 * options.global_alpha, r);

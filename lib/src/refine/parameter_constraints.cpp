@@ -204,6 +204,8 @@ ConstrainedStart constrained_closed_form(const Eigen::Matrix3Xd& source,
       s = (m.trace()) / pp;
     }
     out.exact = !translations_held;
+    out.description = scale_free ? "translation only (R = I), the scale from the centred moments"
+                                 : "translation only (R = I)";
   } else if (vertical_only) {
     if (used < 2 || !(pp_h > tiny * (pp_h + qq_h + pp + qq)) ||
         !(std::hypot(dot, cross) > 1e-12 * std::sqrt(pp_h * qq_h))) {
@@ -216,6 +218,10 @@ ConstrainedStart constrained_closed_form(const Eigen::Matrix3Xd& source,
     // With the rotation fixed the least-squares scale is linear: sum of q.(R p) over sum |p|^2.
     if (scale_free) s = (std::hypot(dot, cross) + pz_qz) / (pp_h + pp_z);
     out.exact = !translations_held;
+    out.description = scale_free ? "rotation about the vertical by a 2-D Procrustes in the "
+                                   "horizontal plane, the scale from all three axes at it"
+                                 : "rotation about the vertical by a 2-D Procrustes in the "
+                                   "horizontal plane";
   } else {
     if (used < 3) {
       out.reason = "rotations about more than the vertical need 3 non-collinear control points";
@@ -234,6 +240,9 @@ ConstrainedStart constrained_closed_form(const Eigen::Matrix3Xd& source,
     }
     if (scale_free) s = (m.cwiseProduct(r).sum()) / pp;  // sum w q.(R p) / sum w |p|^2
     out.exact = rotations == 0 && !translations_held && !scale_free;
+    out.description = std::string("the SVD (Kabsch) rotation of the centred moments") +
+                      (rotations > 0 ? " with the held angles set to 0" : "") +
+                      (scale_free ? ", the scale at that rotation" : "");
   }
   if (!(s > 0.0) || !std::isfinite(s)) {
     out.reason = "the scale is not positive: the model points do not match the control";
@@ -243,6 +252,8 @@ ConstrainedStart constrained_closed_form(const Eigen::Matrix3Xd& source,
   for (int k = 0; k < 3; ++k) {
     if (c.fixed[3 + k]) t[k] = c.value[3 + k];
   }
+  out.description += translations_held ? ", the free shifts from the weighted centroids"
+                                       : ", the shifts from the weighted centroids";
   out.similarity = SimilarityTransform(s, r, t);
   return out;
 }

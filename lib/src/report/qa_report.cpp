@@ -275,9 +275,9 @@ std::string parameters_section(const SolveReport& r) {
     const std::vector<std::string> later = r.rejected_ids();
     s += "<h3>Initial estimate</h3>\n";
     s += fmt::format(
-        "<p class=\"initial-estimate\">The closed form {} on all {} control points{}, {} "
+        "<p class=\"initial-estimate\">The {} on all {} control points{}, {} "
         "weights: where the adjustment started. Not used for the residuals.</p>\n",
-        method_name(r.method), r.estimate.diagnostics.num_points,
+        esc(initial_estimate_name(r)), r.estimate.diagnostics.num_points,
         later.empty() ? std::string() : " (" + id_list(later) + " included, rejected later)",
         r.request.weighting == Weighting::kSigma ? "1/&#963;&#178;" : "unit");
     s += transform_table(r, r.estimate.similarity, r.estimate.affine, nullptr);

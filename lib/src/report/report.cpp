@@ -480,8 +480,8 @@ void write_text_report(std::ostream& os, const SolveReport& r) {
         orthogonal_kind(r) ? "fit = s * R * model + t" : "fit = A * model + t", final_origin(r));
     transform_text(out, r, r.final_similarity(), r.fit_from_source(), true);
     if (r.refinement) {
-      out += fmt::format("\nInitial estimate  closed form {} on {}, {} weights\n",
-                         method_name(r.method), initial_point_set(r),
+      out += fmt::format("\nInitial estimate  {} on {}, {} weights\n", initial_estimate_name(r),
+                         initial_point_set(r),
                          r.request.weighting == Weighting::kSigma ? "1/sigma^2" : "unit");
       transform_text(out, r, r.estimate.similarity, r.estimate.affine, false);
     }

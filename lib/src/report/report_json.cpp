@@ -317,7 +317,8 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
     j["transform"] = t;
     if (r.refinement) {
       j["initial_estimate"] = {
-          {"method", method_name(r.method)},
+          {"method", q.fixed.any() ? "constrained" : method_name(r.method)},
+          {"description", initial_estimate_name(r)},
           {"num_points", r.estimate.diagnostics.num_points},
           {"rejected_later", r.rejected_ids()},
           {"weighting", q.weighting == Weighting::kSigma ? "sigma" : "unit"},

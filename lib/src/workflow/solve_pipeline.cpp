@@ -68,8 +68,11 @@ void constrained_estimate(const SolveRequest& req, const FitProblem& problem, Es
   e.reason.clear();
   e.similarity = c.similarity;
   e.affine = AffineTransform(c.similarity);
-  e.summary = std::string(c.exact ? "closed form" : "start (refined by the adjustment)") +
-              " with held " + req.fixed.to_text();
+  // What the reports name as the initial estimate (SolveReport::estimate): this start, not the
+  // full closed form of `method`.
+  e.summary = std::string(c.exact ? "constrained closed form" : "constrained start") + " (held " +
+              req.fixed.to_text() + "): " + c.description +
+              (c.exact ? "" : "; refined by the adjustment");
 }
 
 void closed_form(const SolveRequest& req, const FitProblem& problem, SolveReport& report) {

@@ -74,6 +74,11 @@ Method default_method(TransformType kind) {
 
 }  // namespace
 
+std::string initial_estimate_name(const SolveReport& r) {
+  if (r.request.fixed.any()) return r.estimate.summary;  // constrained_estimate's words
+  return std::string("closed form ") + method_name(r.method);
+}
+
 std::string constraints_description(const SolveRequest& q) {
   if (!q.fixed.any()) return "";
   std::string held;
@@ -229,19 +234,17 @@ TransformFile make_transform_file(const SolveReport& report) {
   t.method = std::string(method_name(report.method)) + (report.refinement ? "+refined" : "");
   t.fixed_parameters = report.request.fixed.to_text();
   t.created_by = "georient " GEORIENT_VERSION;
-  // The adjustment's parameter covariance, for `apply --sigma` (transform_file.hpp). Not with
-  // held parameters: their statistics use another parameterization (angles of R = Rx Ry Rz,
-  // parameter_constraints.hpp) that the propagation does not know, so none is written and
-  // `apply --sigma` refuses, saying why.
-  if (report.refinement && report.refinement->statistics && report.refinement->statistics->ok() &&
-      !report.request.fixed.any()) {
+  // The adjustment's parameter covariance, for `apply --sigma` (transform_file.hpp), in the
+  // full model's parameters: with held parameters mapped from theirs (the angles of R = Rx Ry
+  // Rz), the parameters they fix with zero variance (AdjustmentStatistics::full_covariance).
+  if (report.refinement && report.refinement->statistics && report.refinement->statistics->ok()) {
     const AdjustmentStatistics& st = *report.refinement->statistics;
     TransformCovariance c;
-    c.parameters = st.parameter_names;
+    c.parameters = st.full_parameter_names;
     c.source_reference = st.source_reference;
     const AffineTransform map = report.fit_from_source();
     c.reference_image = map.linear * st.source_reference + map.translation;
-    c.matrix = st.covariance;
+    c.matrix = st.full_covariance;
     c.variance_factor = st.variance_factor;
     t.covariance = std::move(c);
   }
@@ -275,8 +278,7 @@ std::vector<Eigen::Matrix3d> apply_covariance(const TransformFile& transform,
   if (!transform.covariance) {
     throw Error(
         "the transform file has no covariance: it was written by a solve without an adjustment "
-        "(solve --refine, --snoop or --robust writes one) or with held parameters (--kind "
-        "site4/site5/translation, --fix: their covariance is not propagated yet)");
+        "(solve --refine, --snoop or --robust writes one)");
   }
   const Frame source_frame = parse_frame(transform.source_frame);
   const Frame fit = parse_frame(transform.effective_fit_frame());
