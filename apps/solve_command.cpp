@@ -31,6 +31,7 @@ struct SolveArgs {
   double power = 0.80;
   std::string loss = "squared";
   std::string units;
+  std::string check_survey_rmse;
   ReadArgs read;  // cli.hpp
   std::string model_columns, control_columns;
   std::vector<std::string> grid_dirs;
@@ -102,6 +103,9 @@ void add_options(CLI::App& app, SolveArgs& a) {
                 "Power of the w-test at the minimal detectable bias (default 0.80: delta0 4.13)");
   s->add_option("--sigma", a.sigma,
                 "A-priori sigma (m) of control points whose file has no sigma columns");
+  s->add_option("--check-survey-rmse", a.check_survey_rmse,
+                "H,V: the check survey's own RMSE_H and RMSE_V in metres, folded into the ASPRS "
+                "2023 statement of the check points (sqrt(RMSE_1^2 + RMSE_2^2))");
   s->add_option("--units", a.units,
                 "Unit of a local control frame: m, ft or usft (reports say \"units\" without it; "
                 "Earth-tied frames are in metres)");
@@ -236,6 +240,13 @@ int run(const SolveArgs& a) {
                        "for EPSG:2263); --units is for a local control frame");
     }
     q.local_unit = *unit;
+  }
+  if (!a.check_survey_rmse.empty()) {
+    try {
+      q.check_survey_rmse = parse_check_survey_rmse(a.check_survey_rmse);
+    } catch (const Error& e) {
+      throw UsageError(std::string("--check-survey-rmse: ") + e.what());
+    }
   }
   AdjustmentRequest& adj = q.adjustment;
   adj.refine = a.refine;

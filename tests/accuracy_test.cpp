@@ -8,6 +8,8 @@
 
 #include <cmath>
 
+#include "georient/error.hpp"
+
 namespace georient {
 namespace {
 
@@ -104,6 +106,57 @@ TEST(AccuracyTest, AFarFromCircularErrorStatesNoCircularFigures) {
   EXPECT_FALSE(a.nssda_horizontal_sum);
   EXPECT_TRUE(any_note(a, "0.50 < 0.6 (east, north)"));
   EXPECT_NEAR(a.rmse_h, std::sqrt(0.01 + 0.0025), 1e-15);  // still stated
+}
+
+// ASPRS Edition 2 folds the check survey's own accuracy in: RMSE_H = sqrt(RMSE_H1^2 + RMSE_H2^2).
+// four_points(): RMSE_H1^2 = 6e-4, RMSE_V1^2 = 1.25e-3; with RMSE_H2 = 0.01 m, RMSE_V2 = 0.02 m
+// RMSE_H = sqrt(7e-4) = 0.0264575 m, RMSE_V = sqrt(1.65e-3) = 0.0406202 m.
+TEST(AccuracyTest, TheCheckSurveysOwnAccuracyIsFoldedIntoTheAsprsStatement) {
+  const CheckPointAccuracy a =
+      check_point_accuracy(four_points(), LengthUnit::kMetre, false, CheckSurveyRmse{0.01, 0.02});
+  ASSERT_TRUE(a.folded_rmse_h && a.folded_rmse_v && a.survey_rmse_h && a.survey_rmse_v);
+  EXPECT_NEAR(*a.folded_rmse_h, 0.0264575, 1e-7);
+  EXPECT_NEAR(*a.folded_rmse_v, 0.0406202, 1e-7);
+  EXPECT_DOUBLE_EQ(a.asprs_rmse_h(), *a.folded_rmse_h);
+  EXPECT_NEAR(a.rmse_h, std::sqrt(6e-4), 1e-15);  // the check-point figures are unchanged
+  EXPECT_NEAR(a.nssda_vertical, 0.0692965, 1e-7);
+  EXPECT_THAT(a.asprs_horizontal_statement,
+              HasSubstr("was found to be RMSE_H = 2.65 cm (RMSE_H = sqrt(RMSE_H1^2 + "
+                        "RMSE_H2^2): RMSE_H1 = 2.45 cm from the check points, RMSE_H2 = 1.00 cm "
+                        "of the check survey)."));
+  EXPECT_THAT(a.asprs_vertical_statement,
+              HasSubstr("RMSE_V = 4.06 cm (RMSE_V = sqrt(RMSE_V1^2 + RMSE_V2^2): RMSE_V1 = 3.54 "
+                        "cm from the check points, RMSE_V2 = 2.00 cm of the check survey)."));
+  EXPECT_TRUE(any_note(a, "the ASPRS statements include the check survey's own accuracy"));
+  EXPECT_FALSE(any_note(a, "none was given"));
+  // Without it: the check points' figures, and a note that says so.
+  const CheckPointAccuracy plain = check_point_accuracy(four_points(), LengthUnit::kMetre, false);
+  EXPECT_FALSE(plain.folded_rmse_h);
+  EXPECT_DOUBLE_EQ(plain.asprs_rmse_h(), plain.rmse_h);
+  EXPECT_TRUE(any_note(plain, "none was given (--check-survey-rmse H,V)"));
+  // The option is in metres: a foot frame converts it (0.3048 m = 1 ft; 0.1 ft from the check
+  // points: sqrt(0.01 + 1) = 1.004988 ft = 30.63 cm); an unknown unit cannot, and says so.
+  Eigen::Matrix3Xd e(3, 1);
+  e << 0.1, 0.0, 0.0;
+  const CheckPointAccuracy ft =
+      check_point_accuracy(e, LengthUnit::kFoot, true, CheckSurveyRmse{0.3048, 0.0});
+  ASSERT_TRUE(ft.folded_rmse_h);
+  EXPECT_NEAR(*ft.folded_rmse_h, std::sqrt(1.01), 1e-12);
+  EXPECT_THAT(ft.asprs_horizontal_statement, HasSubstr("RMSE_H = 30.63 cm"));
+  const CheckPointAccuracy unknown =
+      check_point_accuracy(e, LengthUnit::kUnknown, true, CheckSurveyRmse{0.01, 0.01});
+  EXPECT_FALSE(unknown.folded_rmse_h);
+  EXPECT_TRUE(any_note(unknown, "is not folded in"));
+}
+
+TEST(AccuracyTest, ParsesTheCheckSurveyRmse) {
+  const CheckSurveyRmse r = parse_check_survey_rmse("0.012,0.02");
+  EXPECT_EQ(r.horizontal_m, 0.012);
+  EXPECT_EQ(r.vertical_m, 0.02);
+  EXPECT_EQ(parse_check_survey_rmse("0,0").vertical_m, 0.0);
+  for (const char* bad : {"0.01", "0.01,0.02,0.03", "-0.01,0.02", "0.01,x", "0.01,nan", ",0.02"}) {
+    EXPECT_THROW(parse_check_survey_rmse(bad), Error) << bad;
+  }
 }
 
 TEST(AccuracyTest, UnitsSingleCheckPointAndLocalFrames) {

@@ -83,3 +83,40 @@ cli_case(survey.batch_held REQUIRES cli_survey_site4 ARGS --exit 0 -- ${GEORIENT
   cmp "$d/out/site4.transform.json" "$1/site4.transform.json" || exit 8
   "$0" apply "$d/out/site4.transform.json" "$2" "$d/sigma.csv" --sigma || exit 8
 ]=] ${_bin} ${_sv} ${_good}/model.csv ${_src}/control_types/control_site4.csv)
+
+# ASPRS 2023: --check-survey-rmse H,V folds the check survey's own accuracy into the statements
+# (3.33 cm from the sample's check points and 1 cm of their survey: sqrt(3.33^2 + 1^2) = 3.47),
+# in the text, JSON and HTML reports; the other figures stay the check points' own.
+cli_case(survey.asprs_folded REQUIRES cli_survey_dir
+  ARGS --exit 0
+  --stdout "RMSE_H \\(horizontal, radial\\) 0\\.0333, RMSE_V 0\\.0177"
+  --stdout "with the check survey \\(ASPRS 2023, sqrt\\(RMSE_1\\^2 \\+ RMSE_2\\^2\\)\\): RMSE_H 0\\.0347 \\(RMSE_H2 0\\.0100\\), RMSE_V 0\\.0267 \\(RMSE_V2 0\\.0200\\) m"
+  --stdout "RMSE_H = 3\\.47 cm \\(RMSE_H ="
+  --stdout "NOTE  the ASPRS statements include the check survey's own accuracy"
+  --file-regex ${_sv}/asprs.report.json "\"includes_check_survey\": true"
+  --file-regex ${_sv}/asprs.report.json "\"rmse_h_with_check_survey\": 0\\.0347[0-9]+"
+  --file-regex ${_sv}/asprs.report.json "\"check_survey_rmse_v\": 0\\.02,"
+  --file-regex ${_sv}/asprs.report.html "RMSE<sub>H</sub> with the check survey"
+  --file-regex ${_sv}/asprs.report.html "was found to be RMSE_H = 3\\.47 cm \\(RMSE_H = sqrt"
+  -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv --control-frame utm:32N
+  --check CP1,CP2,CP3 --check-survey-rmse 0.01,0.02 --json ${_sv}/asprs.report.json
+  --report ${_sv}/asprs.report.html)
+# Without it the note says none was given; a malformed value is a usage error.
+cli_case(survey.asprs_not_given ARGS --exit 0
+  --stdout "NOTE  ASPRS Edition 2 also includes the check survey's own accuracy in the product's"
+  --stdout "none was given \\(--check-survey-rmse H,V\\)"
+  -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv --control-frame utm:32N
+  --check CP1,CP2,CP3)
+cli_case(survey.asprs_bad_value ARGS --exit 2
+  --stderr "--check-survey-rmse: '0\\.01,-1': V \\('-1'\\): negative"
+  -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv --control-frame utm:32N
+  --check CP1,CP2,CP3 --check-survey-rmse 0.01,-1)
+# The batch manifest column: "H;V" reaches the job's report.
+cli_case(survey.asprs_batch_column REQUIRES cli_survey_dir ARGS --exit 0 -- ${GEORIENT_BASH} -c [=[
+  d=$1/batch_asprs
+  rm -rf "$d"
+  mkdir -p "$d" || exit 9
+  printf 'id,model,control,control_frame,check,check_survey_rmse,output\nj,%s,%s,utm:32N,CP1\073CP2\073CP3,0.01\0730.02,%s\n' "$2" "$3" "$d/out" >"$d/m.csv"
+  "$0" batch "$d/m.csv" --quiet || exit 9
+  grep -q 'RMSE_H 0.0347 (RMSE_H2 0.0100)' "$d/out/j.report.txt" || exit 8
+]=] ${_bin} ${_sv} ${_sample}/model.csv ${_sample}/control_utm32n.csv)

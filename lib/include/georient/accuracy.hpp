@@ -36,8 +36,14 @@
 // class. The tested horizontal positional accuracy was found to be RMSE_H = ___ (cm)." The class
 // is the producer's choice; the statement leaves it blank. The edition asks for at least 30 check
 // points for a formal statement (NSSDA: 20); fewer give a warning. Edition 2 also folds the check
-// survey's own accuracy into the product's RMSE; that combination is NOT computed here (the
-// report says so): the RMSE_H and RMSE_V given are those of the comparison with the check points.
+// survey's own accuracy into the product's:
+//     RMSE_H = sqrt(RMSE_H1^2 + RMSE_H2^2),   RMSE_V = sqrt(RMSE_V1^2 + RMSE_V2^2)
+// with RMSE_H1, RMSE_V1 from the check-point errors (rmse_h, rmse_v above) and RMSE_H2, RMSE_V2
+// the accuracy of the check-point survey itself, given as `solve --check-survey-rmse H,V`
+// (metres; SolveRequest::check_survey_rmse). With it the statements state the folded RMSE_H and
+// RMSE_V and name both parts; without it (or with a local frame of unknown unit) they state the
+// check-point figures alone and a note says that the check survey's accuracy is not included.
+// Every other figure (CE90, LE90, NSSDA) is of the check-point errors alone.
 //
 // Check points rejected by snooping or RANSAC cannot exist (they are control points); every point
 // with PointResidual::check counts. Layer: report (target georient_report, sources in
@@ -91,6 +97,13 @@ struct CheckPointAccuracy {
   /// Centimetres per unit of the lengths above: 100 for metres, 30.48 for feet, ...; std::nullopt
   /// when the unit is unknown (a local frame without --units): then no ASPRS statement in cm.
   std::optional<double> cm_per_unit;
+  /// The check survey's own RMSE_H2 and RMSE_V2 (report unit) when known, and the folded
+  /// RMSE_H = sqrt(rmse_h^2 + RMSE_H2^2), RMSE_V likewise: what the ASPRS statements state.
+  std::optional<double> survey_rmse_h, survey_rmse_v;
+  std::optional<double> folded_rmse_h, folded_rmse_v;
+  /// The RMSE_H and RMSE_V of the ASPRS statements: the folded ones when known, else rmse_h/v.
+  double asprs_rmse_h() const { return folded_rmse_h.value_or(rmse_h); }
+  double asprs_rmse_v() const { return folded_rmse_v.value_or(rmse_v); }
   /// The ASPRS Edition 2 statement, horizontal and vertical (empty without cm_per_unit).
   std::string asprs_horizontal_statement;
   std::string asprs_vertical_statement;
@@ -100,12 +113,16 @@ struct CheckPointAccuracy {
 };
 
 /// The figures for `errors` (3 x n: each column one check point's fitted - control, in the axes
-/// and unit of the file comment). `unit` gives cm_per_unit (LengthUnit::kUnknown: none).
+/// and unit of the file comment). `unit` gives cm_per_unit (LengthUnit::kUnknown: none);
+/// `survey`, metres, the check survey's own accuracy to fold into the ASPRS figures (not used
+/// when the unit is unknown: a note says so).
 CheckPointAccuracy check_point_accuracy(const Eigen::Matrix3Xd& errors, LengthUnit unit,
-                                        bool local_frame);
+                                        bool local_frame,
+                                        const std::optional<CheckSurveyRmse>& survey = {});
 
 /// The figures for the check points of a solve (its PointResidual::check points, error =
-/// -residual_enu, the report's unit and frame); count == 0 when it has none.
+/// -residual_enu, the report's unit and frame, the request's check_survey_rmse); count == 0 when
+/// it has none.
 CheckPointAccuracy check_point_accuracy(const SolveReport& report);
 
 }  // namespace georient

@@ -87,6 +87,16 @@ struct AdjustmentRequest {
   bool any() const { return refine || snoop || leave_one_out || ransac_threshold_m.has_value(); }
 };
 
+/// The check survey's own accuracy (`solve --check-survey-rmse H,V`), metres: RMSE_H2 and
+/// RMSE_V2 of ASPRS Edition 2, folded into the check points' figures (accuracy.hpp).
+struct CheckSurveyRmse {
+  double horizontal_m = 0.0;  ///< RMSE_H2 = sqrt(RMSE_x^2 + RMSE_y^2) of the check survey
+  double vertical_m = 0.0;    ///< RMSE_V2
+};
+
+/// Parses "H,V" (metres; finite, >= 0). Throws georient::Error naming what is wrong.
+CheckSurveyRmse parse_check_survey_rmse(const std::string& text);
+
 /// Everything `georient solve` needs.
 struct SolveRequest {
   std::string model_path;
@@ -127,6 +137,9 @@ struct SolveRequest {
   /// The unit of a local control frame (`--units`); kUnknown says nothing. Earth-tied control is
   /// in metres: anything but kUnknown or kMetre with it is an Error.
   LengthUnit local_unit = LengthUnit::kUnknown;
+  /// The check survey's own accuracy (`--check-survey-rmse`), for the ASPRS 2023 statement of
+  /// the check points (accuracy.hpp); std::nullopt: not known, not folded in.
+  std::optional<CheckSurveyRmse> check_survey_rmse;
   /// The command line that asked for the job, arguments already shell-quoted, for the HTML
   /// report's header; empty when the job did not come from a command line.
   std::string command_line;

@@ -240,6 +240,12 @@ const ColumnDef kColumns[] = {
        j.request.adjustment.apriori_sigma_m = positive_number(v, " (metres)");
      }},
     {"units", [](const std::string& v, BatchJob& j) { j.request.local_unit = unit_value(v); }},
+    {"check_survey_rmse",  // "H;V" (or "H,V" inside a quoted field), metres
+     [](const std::string& v, BatchJob& j) {
+       std::string text = v;
+       std::replace(text.begin(), text.end(), ';', ',');
+       j.request.check_survey_rmse = parse_check_survey_rmse(text);
+     }},
     {"model_columns", [](const std::string& v, BatchJob& j) { j.request.model_read.columns = v; }},
     {"control_columns",
      [](const std::string& v, BatchJob& j) { j.request.control_read.columns = v; }},

@@ -9,7 +9,8 @@
 namespace georient {
 
 CheckPointAccuracy check_point_accuracy(const Eigen::Matrix3Xd& errors, LengthUnit unit,
-                                        bool local_frame) {
+                                        bool local_frame,
+                                        const std::optional<CheckSurveyRmse>& survey) {
   CheckPointAccuracy a;
   a.count = static_cast<int>(errors.cols());
   a.local_frame = local_frame;
@@ -55,8 +56,23 @@ CheckPointAccuracy check_point_accuracy(const Eigen::Matrix3Xd& errors, LengthUn
   if (local_frame) {
     a.notes.push_back("a local frame: horizontal means its x, y axes and vertical its z axis");
   }
+  if (survey && unit != LengthUnit::kUnknown) {  // ASPRS Edition 2: fold RMSE_H2, RMSE_V2 in
+    const double per_unit = metres_per(unit);
+    a.survey_rmse_h = survey->horizontal_m / per_unit;
+    a.survey_rmse_v = survey->vertical_m / per_unit;
+    a.folded_rmse_h = std::hypot(a.rmse_h, *a.survey_rmse_h);
+    a.folded_rmse_v = std::hypot(a.rmse_v, *a.survey_rmse_v);
+  }
   if (a.cm_per_unit) {
     const double cm = *a.cm_per_unit;
+    auto parts = [&](const char* hv, double product, const std::optional<double>& own) {
+      return own ? fmt::format(
+                       " (RMSE_{0} = sqrt(RMSE_{0}1^2 + RMSE_{0}2^2): RMSE_{0}1 = {1:.2f} "
+                       "cm from the check points, RMSE_{0}2 = {2:.2f} cm of the check "
+                       "survey)",
+                       hv, product * cm, *own * cm)
+                 : std::string();
+    };
     const std::string formal = a.count < kAsprsMinCheckPoints
                                    ? fmt::format(" (not a formal statement: {} < {} check points)",
                                                  a.count, kAsprsMinCheckPoints)
@@ -64,20 +80,28 @@ CheckPointAccuracy check_point_accuracy(const Eigen::Matrix3Xd& errors, LengthUn
     a.asprs_horizontal_statement = fmt::format(
         "This data set was tested to meet ASPRS Positional Accuracy Standards for Digital "
         "Geospatial Data, Edition 2 (2023) for a ___ (cm) RMSE_H horizontal positional accuracy "
-        "class. The tested horizontal positional accuracy was found to be RMSE_H = {:.2f} cm.{}",
-        a.rmse_h * cm, formal);
+        "class. The tested horizontal positional accuracy was found to be RMSE_H = {:.2f} cm{}.{}",
+        a.asprs_rmse_h() * cm, parts("H", a.rmse_h, a.survey_rmse_h), formal);
     a.asprs_vertical_statement = fmt::format(
         "This data set was tested to meet ASPRS Positional Accuracy Standards for Digital "
         "Geospatial Data, Edition 2 (2023) for a ___ (cm) RMSE_V vertical positional accuracy "
-        "class. The tested vertical positional accuracy was found to be RMSE_V = {:.2f} cm.{}",
-        a.rmse_v * cm, formal);
+        "class. The tested vertical positional accuracy was found to be RMSE_V = {:.2f} cm{}.{}",
+        a.asprs_rmse_v() * cm, parts("V", a.rmse_v, a.survey_rmse_v), formal);
     a.notes.push_back(
-        "ASPRS Edition 2 also includes the check survey's own accuracy in the product's RMSE; "
-        "that is not done here: RMSE_H and RMSE_V are those of the comparison with the check "
-        "points");
+        a.survey_rmse_h
+            ? std::string("the ASPRS statements include the check survey's own accuracy "
+                          "(--check-survey-rmse); RMSE_H, RMSE_V, CE90, LE90 and NSSDA above are "
+                          "of the comparison with the check points alone")
+            : std::string("ASPRS Edition 2 also includes the check survey's own accuracy in the "
+                          "product's RMSE (RMSE_H = sqrt(RMSE_H1^2 + RMSE_H2^2)); none was given "
+                          "(--check-survey-rmse H,V): the statements' RMSE_H and RMSE_V are those "
+                          "of the comparison with the check points alone"));
   } else {
     a.notes.push_back(
-        "the unit of the local frame is unknown (give --units): no ASPRS statement in cm");
+        std::string("the unit of the local frame is unknown (give --units): no ASPRS statement "
+                    "in cm") +
+        (survey ? ", and the check survey's accuracy (metres, --check-survey-rmse) is not folded in"
+                : ""));
   }
   return a;
 }
@@ -90,7 +114,8 @@ CheckPointAccuracy check_point_accuracy(const SolveReport& report) {
   for (const PointResidual& p : report.points) {
     if (p.check) errors.col(k++) = -p.residual_enu;  // fitted - control
   }
-  return check_point_accuracy(errors, report.unit, report.fit_frame.kind == FrameKind::kLocal);
+  return check_point_accuracy(errors, report.unit, report.fit_frame.kind == FrameKind::kLocal,
+                              report.request.check_survey_rmse);
 }
 
 }  // namespace georient

@@ -390,6 +390,18 @@ std::string accuracy_section(const SolveReport& r) {
             figure(a.nssda_horizontal_sum)});
   s += row({"NSSDA vertical 95 % = 1.9600 RMSE<sub>z</sub>", figure(a.nssda_vertical)});
   s += row({"RMSE<sub>min</sub> / RMSE<sub>max</sub>", fmt::format("{:.2f}", a.rmse_ratio)});
+  if (a.folded_rmse_h) {  // ASPRS 2023: the check survey's own accuracy folded in
+    s += row({"check survey RMSE<sub>H2</sub>, RMSE<sub>V2</sub>",
+              fmt::format("{:.4f}, {:.4f} {}", *a.survey_rmse_h, *a.survey_rmse_v, u)});
+    s +=
+        row({"RMSE<sub>H</sub> with the check survey = &#8730;(RMSE<sub>H1</sub>&#178; + "
+             "RMSE<sub>H2</sub>&#178;)",
+             figure(a.folded_rmse_h)});
+    s +=
+        row({"RMSE<sub>V</sub> with the check survey = &#8730;(RMSE<sub>V1</sub>&#178; + "
+             "RMSE<sub>V2</sub>&#178;)",
+             figure(a.folded_rmse_v)});
+  }
   s += "</table>\n";
   if (!a.asprs_horizontal_statement.empty()) {
     s += "<p class=\"asprs\">" + esc(a.asprs_horizontal_statement) + "</p>\n";

@@ -90,6 +90,12 @@ void check_accuracy_text(std::string& out, const SolveReport& r) {
                         *a.nssda_horizontal, u, *a.nssda_horizontal_sum, a.rmse_ratio)
           : std::string("not stated"),
       a.nssda_vertical, u);
+  if (a.folded_rmse_h) {
+    out += fmt::format(
+        "  with the check survey (ASPRS 2023, sqrt(RMSE_1^2 + RMSE_2^2)): RMSE_H {:.4f} (RMSE_H2 "
+        "{:.4f}), RMSE_V {:.4f} (RMSE_V2 {:.4f}) {}\n",
+        *a.folded_rmse_h, *a.survey_rmse_h, *a.folded_rmse_v, *a.survey_rmse_v, u);
+  }
   if (!a.asprs_horizontal_statement.empty()) {
     out += "  ASPRS Positional Accuracy Standards, Edition 2 (2023):\n";
     out += wrap_text(a.asprs_horizontal_statement, "    ");

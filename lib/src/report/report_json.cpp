@@ -240,10 +240,15 @@ nlohmann::json accuracy_json(const CheckPointAccuracy& a) {
             {"nssda_vertical_95", a.nssda_vertical},
             {"formal_asprs", a.count >= kAsprsMinCheckPoints},
             {"formal_nssda", a.count >= kNssdaMinCheckPoints},
+            {"check_survey_rmse_h", opt(a.survey_rmse_h)},
+            {"check_survey_rmse_v", opt(a.survey_rmse_v)},
+            {"rmse_h_with_check_survey", opt(a.folded_rmse_h)},
+            {"rmse_v_with_check_survey", opt(a.folded_rmse_v)},
             {"notes", a.notes}};
   if (a.cm_per_unit) {
-    j["asprs_2023"] = {{"rmse_h_cm", a.rmse_h * *a.cm_per_unit},
-                       {"rmse_v_cm", a.rmse_v * *a.cm_per_unit},
+    j["asprs_2023"] = {{"rmse_h_cm", a.asprs_rmse_h() * *a.cm_per_unit},
+                       {"rmse_v_cm", a.asprs_rmse_v() * *a.cm_per_unit},
+                       {"includes_check_survey", a.folded_rmse_h.has_value()},
                        {"horizontal_statement", a.asprs_horizontal_statement},
                        {"vertical_statement", a.asprs_vertical_statement}};
   }

@@ -11,6 +11,7 @@
 #include "georient/transform_exchange.hpp"
 #include "georient/version.hpp"
 #include "solve_pipeline.hpp"
+#include "text/text.hpp"
 
 namespace georient {
 namespace {
@@ -73,6 +74,24 @@ Method default_method(TransformType kind) {
 }
 
 }  // namespace
+
+CheckSurveyRmse parse_check_survey_rmse(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) {
+    throw Error("'" + text + "': expected H,V (the check survey's RMSE_H and RMSE_V in metres)");
+  }
+  double v[2] = {0.0, 0.0};
+  const std::string part[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  for (int k = 0; k < 2; ++k) {
+    const text::NumberError e = text::parse_finite(part[k], v[k]);
+    if (e != text::NumberError::kNone || v[k] < 0.0) {
+      throw Error("'" + text + "': " + (k == 0 ? "H" : "V") + " ('" + part[k] + "'): " +
+                  (e != text::NumberError::kNone ? std::string(text::number_error_name(e))
+                                                 : std::string("negative")));
+    }
+  }
+  return CheckSurveyRmse{v[0], v[1]};
+}
 
 std::string initial_estimate_name(const SolveReport& r) {
   if (r.request.fixed.any()) return r.estimate.summary;  // constrained_estimate's words
