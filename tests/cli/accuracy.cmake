@@ -61,7 +61,7 @@ cli_case(accuracy.apply_sigma_cloud_refused REQUIRES cli_accuracy
   --sigma)
 
 # Held parameters (--kind site4/site5/translation, --fix): the transform file carries their
-# covariance too; apply --sigma with it is in survey.cmake (survey.apply_sigma_held_scale).
+# covariance too; apply --sigma with it is in survey.cmake (survey19.apply_sigma_held_scale).
 cli_case(accuracy.held_solve SETUP cli_accuracy_held REQUIRES cli_accuracy_dir
   ARGS --exit 0 -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_utm32n.csv
   --control-frame utm:32N --quiet --refine --fix scale=23.5 --transform-out
