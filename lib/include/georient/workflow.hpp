@@ -87,6 +87,16 @@ struct AdjustmentRequest {
   bool any() const { return refine || snoop || leave_one_out || ransac_threshold_m.has_value(); }
 };
 
+/// The check survey's own accuracy (`solve --check-survey-rmse H,V`), metres: RMSE_H2 and
+/// RMSE_V2 of ASPRS Edition 2, folded into the check points' figures (accuracy.hpp).
+struct CheckSurveyRmse {
+  double horizontal_m = 0.0;  ///< RMSE_H2 = sqrt(RMSE_x^2 + RMSE_y^2) of the check survey
+  double vertical_m = 0.0;    ///< RMSE_V2
+};
+
+/// Parses "H,V" (metres; finite, >= 0). Throws georient::Error naming what is wrong.
+CheckSurveyRmse parse_check_survey_rmse(const std::string& text);
+
 /// Everything `georient solve` needs.
 struct SolveRequest {
   std::string model_path;
@@ -127,6 +137,9 @@ struct SolveRequest {
   /// The unit of a local control frame (`--units`); kUnknown says nothing. Earth-tied control is
   /// in metres: anything but kUnknown or kMetre with it is an Error.
   LengthUnit local_unit = LengthUnit::kUnknown;
+  /// The check survey's own accuracy (`--check-survey-rmse`), for the ASPRS 2023 statement of
+  /// the check points (accuracy.hpp); std::nullopt: not known, not folded in.
+  std::optional<CheckSurveyRmse> check_survey_rmse;
   /// The command line that asked for the job, arguments already shell-quoted, for the HTML
   /// report's header; empty when the job did not come from a command line.
   std::string command_line;
@@ -192,7 +205,11 @@ struct SolveReport {
   /// When the job ran, UTC, ISO 8601 to the second ("2026-12-15T10:12:00Z"); shown by the HTML
   /// report only, so that the text and JSON reports of a job are reproducible.
   std::string created_utc;
-  Estimate estimate;  ///< closed form (the initial estimate of an adjustment): status, reason
+  /// Closed form (the initial estimate of an adjustment): status, reason. With held parameters
+  /// it is the constrained closed form or start of parameter_constraints.hpp, not `method`'s,
+  /// and its summary says which ("constrained closed form (held rx=0,ry=0): rotation about the
+  /// vertical by a 2-D Procrustes ..."); initial_estimate_name() below names it.
+  Estimate estimate;
   /// Geometry of the points of the final fit, when it is not the closed form's point set (points
   /// were rejected): the closed form's Diagnostics computed on the kept points.
   std::optional<Diagnostics> final_diagnostics;
@@ -271,6 +288,10 @@ SolveReport run_solve(const SolveRequest& request);
 
 /// The transform file `apply` reads: model frame -> fit frame (-> control frame).
 TransformFile make_transform_file(const SolveReport& report);
+
+/// What the initial estimate of an adjustment was, for the reports: "closed form arun_svd", or
+/// with held parameters the constrained start's summary (SolveReport::estimate).
+std::string initial_estimate_name(const SolveReport& report);
 
 /// The held parameters in words for the reports ("site5: rotation about the vertical, 3 shifts
 /// and the scale; held rx=0, ry=0 (z is the vertical of the fit frame)"); "" when none is held.

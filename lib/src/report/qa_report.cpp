@@ -275,9 +275,9 @@ std::string parameters_section(const SolveReport& r) {
     const std::vector<std::string> later = r.rejected_ids();
     s += "<h3>Initial estimate</h3>\n";
     s += fmt::format(
-        "<p class=\"initial-estimate\">The closed form {} on all {} control points{}, {} "
+        "<p class=\"initial-estimate\">The {} on all {} control points{}, {} "
         "weights: where the adjustment started. Not used for the residuals.</p>\n",
-        method_name(r.method), r.estimate.diagnostics.num_points,
+        esc(initial_estimate_name(r)), r.estimate.diagnostics.num_points,
         later.empty() ? std::string() : " (" + id_list(later) + " included, rejected later)",
         r.request.weighting == Weighting::kSigma ? "1/&#963;&#178;" : "unit");
     s += transform_table(r, r.estimate.similarity, r.estimate.affine, nullptr);
@@ -390,6 +390,18 @@ std::string accuracy_section(const SolveReport& r) {
             figure(a.nssda_horizontal_sum)});
   s += row({"NSSDA vertical 95 % = 1.9600 RMSE<sub>z</sub>", figure(a.nssda_vertical)});
   s += row({"RMSE<sub>min</sub> / RMSE<sub>max</sub>", fmt::format("{:.2f}", a.rmse_ratio)});
+  if (a.folded_rmse_h) {  // ASPRS 2023: the check survey's own accuracy folded in
+    s += row({"check survey RMSE<sub>H2</sub>, RMSE<sub>V2</sub>",
+              fmt::format("{:.4f}, {:.4f} {}", *a.survey_rmse_h, *a.survey_rmse_v, u)});
+    s +=
+        row({"RMSE<sub>H</sub> with the check survey = &#8730;(RMSE<sub>H1</sub>&#178; + "
+             "RMSE<sub>H2</sub>&#178;)",
+             figure(a.folded_rmse_h)});
+    s +=
+        row({"RMSE<sub>V</sub> with the check survey = &#8730;(RMSE<sub>V1</sub>&#178; + "
+             "RMSE<sub>V2</sub>&#178;)",
+             figure(a.folded_rmse_v)});
+  }
   s += "</table>\n";
   if (!a.asprs_horizontal_statement.empty()) {
     s += "<p class=\"asprs\">" + esc(a.asprs_horizontal_statement) + "</p>\n";

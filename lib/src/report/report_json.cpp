@@ -240,10 +240,15 @@ nlohmann::json accuracy_json(const CheckPointAccuracy& a) {
             {"nssda_vertical_95", a.nssda_vertical},
             {"formal_asprs", a.count >= kAsprsMinCheckPoints},
             {"formal_nssda", a.count >= kNssdaMinCheckPoints},
+            {"check_survey_rmse_h", opt(a.survey_rmse_h)},
+            {"check_survey_rmse_v", opt(a.survey_rmse_v)},
+            {"rmse_h_with_check_survey", opt(a.folded_rmse_h)},
+            {"rmse_v_with_check_survey", opt(a.folded_rmse_v)},
             {"notes", a.notes}};
   if (a.cm_per_unit) {
-    j["asprs_2023"] = {{"rmse_h_cm", a.rmse_h * *a.cm_per_unit},
-                       {"rmse_v_cm", a.rmse_v * *a.cm_per_unit},
+    j["asprs_2023"] = {{"rmse_h_cm", a.asprs_rmse_h() * *a.cm_per_unit},
+                       {"rmse_v_cm", a.asprs_rmse_v() * *a.cm_per_unit},
+                       {"includes_check_survey", a.folded_rmse_h.has_value()},
                        {"horizontal_statement", a.asprs_horizontal_statement},
                        {"vertical_statement", a.asprs_vertical_statement}};
   }
@@ -317,7 +322,8 @@ nlohmann::json report_json_without_points(const SolveReport& r) {
     j["transform"] = t;
     if (r.refinement) {
       j["initial_estimate"] = {
-          {"method", method_name(r.method)},
+          {"method", q.fixed.any() ? "constrained" : method_name(r.method)},
+          {"description", initial_estimate_name(r)},
           {"num_points", r.estimate.diagnostics.num_points},
           {"rejected_later", r.rejected_ids()},
           {"weighting", q.weighting == Weighting::kSigma ? "sigma" : "unit"},
