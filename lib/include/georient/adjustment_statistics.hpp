@@ -25,7 +25,8 @@
 // §§ 4, 6, 13; Ghilani, "Adjustment Computations", ch. 21):
 //
 //     N = sum A~_i^T A~_i,  Q_xx = N^-1,   v~ = residuals,   Omega = v^T P v = sum |v~_i|^2
-//     redundancy r = 3n - u,   a-posteriori variance factor sigma0^2 = Omega / r
+//     redundancy r = m - u (m = 3n observed components; fewer with partial points, below),
+//     a-posteriori variance factor sigma0^2 = Omega / r
 //     Cov(x) = sigma0^2 Q_xx                                       (a posteriori)
 //     Q_v~v~,ii = I - A~_i Q_xx A~_i^T,  redundancy number r_i = tr(Q_v~v~,ii), sum r_i = r
 //     global test:      Omega ~ chi^2(r) under H0 (a-priori variance factor 1)
@@ -74,6 +75,13 @@
 // T_i, which compares points with different numbers of observed components fairly. Components
 // with zero weight or no redundancy (M_i,jj ~ 0) get no test: their w, r, MDB and gross error are
 // NaN (absent in the reports).
+//
+// Partial points (Observations::observed): a point known only horizontally or only in height has
+// the rank-2 or rank-1 weight P_i = W_i^T W_i (Observations::sqrt_weight: the inverse marginal
+// covariance of its observed components along its observed axes, zero elsewhere). It adds only its
+// observed components to m, to Omega and to the RMS; along component axes that are its observed
+// axes, the unobserved component has no redundancy number, w, MDB or gross error (NaN: "not
+// observed"); its adjusted-point precision is still given for all three axes.
 //
 // Units: translation standard deviations in metres (target units), rotation in arc-seconds, scale
 // in ppm (parts per million of s, i.e. of d log s). Statistics are first order (linearised at the
@@ -191,13 +199,14 @@ struct AdjustmentStatistics {
   bool ok() const { return reason.empty(); }
   TransformType type = TransformType::kSimilarity;  ///< the adjusted parameters
   Eigen::Index num_points = 0;                      ///< points used, n
-  Eigen::Index num_observations = 0;                ///< 3n
+  Eigen::Index num_observations = 0;                ///< m: observed components (3n when 3-D)
   int num_parameters = 0;                           ///< u
-  Eigen::Index redundancy = 0;                      ///< r = 3n - u
+  Eigen::Index redundancy = 0;                      ///< r = m - u
   double weighted_square_sum = 0.0;                 ///< Omega = v^T P v
   double variance_factor = 0.0;                     ///< sigma0^2 = Omega / r
   double sigma0 = 0.0;                              ///< sqrt(sigma0^2)
-  double rms_residual = 0.0;                        ///< sqrt(sum |v_i|^2 / n), metres
+  /// sqrt(3 sum v_ij^2 / m) over the observed components (= sqrt(sum |v_i|^2 / n) when 3-D), m
+  double rms_residual = 0.0;
 
   /// Global test: Omega ~ chi^2(r); passes when lower <= Omega <= upper (two-sided, global_alpha).
   double global_alpha = 0.05;

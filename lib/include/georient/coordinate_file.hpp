@@ -55,6 +55,16 @@
 //                       other value is an error naming the line (never a silent default). solve
 //                       reads it from the control file: check points are left out of the fit
 //                       (as --check), ignored points are listed and not used.
+//                       Partial control (CoordinateRecord::known): `horizontal` (aliases
+//                       control_h, 2d, hz) is a control point known only in its two horizontal
+//                       coordinates, `height` (aliases control_v, vertical, 1d) one known only in
+//                       height. The coordinates it does not know may be empty (or hold any
+//                       number, which is read but not kept: a GNSS export's height of a
+//                       horizontal-only point); they come back as NaN. Their sigma and
+//                       correlation fields may be empty too. An empty coordinate of a point not
+//                       so typed is an error naming the line. Not in an ecef frame (X, Y, Z each
+//                       mix horizontal and height: an error); there, and in the model file, every
+//                       point is 3-D (solve refuses a partial model point).
 //   isotropic sigma     sigma, s, sd, std
 //   per-axis sigmas     PREFIX + AXIS with PREFIX one of s, sd, sigma, sigma_, sd_, std_ and AXIS
 //                       an axis letter of the coordinate: ecef x y z; local x|e y|n z|u|h;
@@ -177,14 +187,34 @@ EnumNames<PointUse> point_use_names();
 const char* point_use_name(PointUse use);  ///< "unspecified" for kUnspecified
 std::optional<PointUse> point_use_from_name(std::string_view name);
 
+/// Which coordinates of a point are known (a partial control point: the type column, file
+/// comment). Horizontal: the frame's first two canonical coordinates (lat lon / E N / e n / x y),
+/// height: the third.
+enum class KnownComponents {
+  kAll,         ///< a 3-D point
+  kHorizontal,  ///< known only horizontally (2-D)
+  kHeight,      ///< known only in height (1-D)
+};
+/// "3-D", "horizontal", "height".
+const char* known_components_name(KnownComponents known);
+/// Bit k set: canonical coordinate k is known (7, 3 or 4).
+inline unsigned known_mask(KnownComponents known) {
+  return known == KnownComponents::kAll ? 7u : known == KnownComponents::kHorizontal ? 3u : 4u;
+}
+
 /// One point of a coordinate file.
 struct CoordinateRecord {
-  std::string id;          ///< point id, non-empty, valid UTF-8, unique in its file
-  Eigen::Vector3d coords;  ///< in the frame's canonical order (see file comment)
+  std::string id;  ///< point id, non-empty, valid UTF-8, unique in its file
+  /// In the frame's canonical order (see file comment); NaN for a coordinate `known` says is
+  /// not known.
+  Eigen::Vector3d coords;
   /// Covariance of coords (file comment: units and axis order); empty when the file has no sigmas.
+  /// For a partial point only the block of the known coordinates is data: an unknown axis holds
+  /// a placeholder variance (the largest known one) and no correlation with the known ones.
   std::optional<Eigen::Matrix3d> covariance;
-  int line = 0;                           ///< 1-based line number in the file
-  PointUse use = PointUse::kUnspecified;  ///< from a point-type column, if the file has one
+  KnownComponents known = KnownComponents::kAll;  ///< a partial control point (type column)
+  int line = 0;                                   ///< 1-based line number in the file
+  PointUse use = PointUse::kUnspecified;          ///< from a point-type column, if the file has one
   /// Descriptive columns' text, in file order (ReadOptions::keep_descriptions only).
   std::vector<std::string> descriptions;
 };

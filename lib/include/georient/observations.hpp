@@ -31,8 +31,29 @@ struct Observations {
   /// Optional 3x3 covariance of each source point, in source units^2 (positive semi-definite; zero
   /// means an error-free source point). Makes the adjustment errors-in-variables.
   std::vector<Eigen::Matrix3d> source_covariances;
+  /// Partial target points (a control point known only horizontally or only in height): per
+  /// point a mask of the observed components (bit k: along row k of observed_axes[i]; 7 = all
+  /// three), empty when every point is 3-D. A partial point's observation is the marginal
+  /// (observed_axes * residual)_observed with the marginal block of its covariance (its target
+  /// covariance must be positive definite; the unobserved target coordinate is a placeholder
+  /// with no effect). With source covariances, refine() weights a partial point by its marginal
+  /// at the START transform's linear part (fixed, not re-formed per iteration as for 3-D points;
+  /// the statistics use the final one: a difference of second order in the change of sR).
+  std::vector<unsigned char> observed;
+  /// Rows: orthonormal component axes in target coordinates (a point's east, north, up), one
+  /// matrix per point; empty: the target axes. Used only with `observed`.
+  std::vector<Eigen::Matrix3d> observed_axes;
 
   Eigen::Index size() const { return source.cols(); }
+  /// Components observed for point i (3 unless partial).
+  int observed_count(Eigen::Index i) const;
+  /// True when point i is partial (some component not observed).
+  bool partial(Eigen::Index i) const { return !observed.empty() && observed[i] != 7; }
+  /// The square-root weight W_i (3x3) of point i's residual for the linear part `linear`:
+  /// W^T W = P_i, the (rank-deficient, for a partial point) weight matrix; rows of unobserved
+  /// components are zero. For a 3-D point W = L^-1 with C = L L^T (residual_covariance).
+  /// Throws Error when the (marginal) covariance is not positive definite.
+  Eigen::Matrix3d sqrt_weight(Eigen::Index i, const Eigen::Matrix3d& linear) const;
   /// Throws Error on mismatched sizes, negative weights or non-symmetric covariances.
   void validate() const;
   /// True when point i takes part (no weights given, or w_i > 0).

@@ -25,6 +25,7 @@
 // Layer: workflow (target georient_workflow, sources in lib/src/workflow/; docs/ARCHITECTURE.md).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -158,9 +159,21 @@ struct PointResidual {
   Eigen::Vector3d control = Eigen::Vector3d::Zero();       ///< in the fit frame
   Eigen::Vector3d fitted = Eigen::Vector3d::Zero();        ///< transformed model, fit frame
   Eigen::Vector3d residual_fit = Eigen::Vector3d::Zero();  ///< control - fitted, fit frame
-  Eigen::Vector3d residual_enu = Eigen::Vector3d::Zero();  ///< (dE, dN, dU), see file comment
-  double horizontal() const { return residual_enu.head<2>().norm(); }
-  double norm() const { return residual_enu.norm(); }
+  /// (dE, dN, dU), see file comment; NaN for a component a partial point does not know.
+  Eigen::Vector3d residual_enu = Eigen::Vector3d::Zero();
+  /// A partial control point (type horizontal / height): its unknown components of
+  /// `residual_enu` and `control` are NaN ("not observed" in the reports).
+  KnownComponents known = KnownComponents::kAll;
+  double horizontal() const { return residual_enu.head<2>().norm(); }  ///< NaN: height point
+  double norm() const { return residual_enu.norm(); }                  ///< NaN: partial point
+  /// |v| over the observed components (= norm() for a 3-D point).
+  double observed_norm() const {
+    double sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isnan(residual_enu(k))) sum += residual_enu(k) * residual_enu(k);
+    }
+    return std::sqrt(sum);
+  }
 };
 
 /// RMS statistics of a group of residuals (unweighted, as surveyors quote them); points rejected

@@ -573,6 +573,30 @@ constexpr NameEntry<LengthUnit> kLengthUnitNames[] = {
 EnumNames<LengthUnit> length_unit_names() { return names(kLengthUnitNames); }
 
 EnumNames<PointUse> point_use_names() { return names(kPointUseNames); }
+
+const char* known_components_name(KnownComponents known) {
+  switch (known) {
+    case KnownComponents::kHorizontal:
+      return "horizontal";
+    case KnownComponents::kHeight:
+      return "height";
+    case KnownComponents::kAll:
+      break;
+  }
+  return "3-D";
+}
+
+namespace coordinate_file_internal {
+std::optional<KnownComponents> partial_point_from_name(std::string_view name) {
+  for (const char* h : {"horizontal", "control_h", "2d", "hz"}) {
+    if (name == h) return KnownComponents::kHorizontal;
+  }
+  for (const char* v : {"height", "control_v", "vertical", "1d"}) {
+    if (name == v) return KnownComponents::kHeight;
+  }
+  return std::nullopt;
+}
+}  // namespace coordinate_file_internal
 const char* point_use_name(PointUse use) {
   return use == PointUse::kUnspecified ? "unspecified" : point_use_names().name(use);
 }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <optional>
 
 namespace georient::coordinate_file_internal {
@@ -319,19 +320,45 @@ CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l,
                     ": point id is not valid UTF-8 (byte " + hex + " at offset " +
                     std::to_string(bad) + ")"};
   }
-  for (int k = 0; k < 3; ++k) {
-    const Field& f = fields[l.coord[k]];
-    rec.coords[k] =
-        (frame.kind == FrameKind::kGeodetic && k < 2) ? parse_angle(f, k, ns) : parse_value(f, ns);
-  }
   if (l.type >= 0) {  // strict: an empty or unknown type is an error, never a default
     const Field& f = fields[l.type];
-    const auto use = point_use_from_name(text::lower(f.text));
-    if (!use) {
-      field_error(f, f.text.empty() ? "empty point type (control, check or ignore)"
-                                    : "unknown point type (control, check or ignore)");
+    const std::string name = text::lower(f.text);
+    const auto use = point_use_from_name(name);
+    const auto known = partial_point_from_name(name);
+    if (!use && !known) {
+      field_error(f, f.text.empty()
+                         ? "empty point type (control, check, ignore, horizontal or height)"
+                         : "unknown point type (control, check, ignore, horizontal or height)");
     }
-    rec.use = *use;
+    rec.use = use ? *use : PointUse::kControl;
+    if (known) {
+      if (frame.kind == FrameKind::kEcef) {
+        field_error(f,
+                    "a point known only horizontally or only in height needs a frame with a "
+                    "height axis; ecef X, Y, Z each mix horizontal and height (give the "
+                    "control as geodetic, utm or enu)");
+      }
+      rec.known = *known;
+    }
+  }
+  const unsigned mask = known_mask(rec.known);
+  for (int k = 0; k < 3; ++k) {
+    const Field& f = fields[l.coord[k]];
+    const bool known = (mask >> k) & 1u;
+    if (f.text.empty()) {
+      if (known) {
+        field_error(f, rec.known == KnownComponents::kAll
+                           ? "empty coordinate (a point known only horizontally or only in "
+                             "height needs the type horizontal or height in a type column)"
+                           : "empty coordinate, but the point type says it is known");
+      }
+      rec.coords[k] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    // An unknown coordinate that holds a number is checked as one, then not kept.
+    const double v =
+        (frame.kind == FrameKind::kGeodetic && k < 2) ? parse_angle(f, k, ns) : parse_value(f, ns);
+    rec.coords[k] = known ? v : std::numeric_limits<double>::quiet_NaN();
   }
   if (keep_descriptions) {
     for (int d : l.descriptions) {
@@ -350,15 +377,32 @@ CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l,
     case SigmaLayout::kPerAxis:
     case SigmaLayout::kFull:
       for (int k = 0; k < 3; ++k) {
-        sig[k] = parse_sigma(fields[l.sigma_axis[k]], ns) * l.sigma_axis_factor[k];
+        const Field& f = fields[l.sigma_axis[k]];
+        sig[k] = ((mask >> k) & 1u) == 0 && f.text.empty()
+                     ? 0.0  // placeholder, below
+                     : parse_sigma(f, ns) * l.sigma_axis_factor[k];
       }
       break;
+  }
+  if (mask != 7u) {  // the unknown axes: a placeholder (largest known sigma), never used
+    double largest = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if ((mask >> k) & 1u) largest = std::max(largest, sig[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (((mask >> k) & 1u) == 0) sig[k] = largest;
+    }
   }
   Eigen::Matrix3d corr = Eigen::Matrix3d::Identity();
   if (l.sigma_layout == SigmaLayout::kFull) {
     const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     for (int k = 0; k < 3; ++k) {
       const Field& f = fields[l.corr[k]];
+      const unsigned pair = (1u << pairs[k][0]) | (1u << pairs[k][1]);
+      if ((mask & pair) != pair) {  // involves an unknown axis: no correlation kept
+        if (!f.text.empty()) (void)parse_value(f, ns);
+        continue;
+      }
       const double r = parse_value(f, ns);
       if (!(r > -1.0 && r < 1.0)) field_error(f, "correlation outside (-1, 1)");
       corr(pairs[k][0], pairs[k][1]) = corr(pairs[k][1], pairs[k][0]) = r;

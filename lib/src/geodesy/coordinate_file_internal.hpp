@@ -7,6 +7,7 @@
 
 #include <GeographicLib/DMS.hpp>
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -91,6 +92,9 @@ struct Layout {
   bool last_takes_rest = false;  // a last description column takes the rest of a blank-split line
   SigmaLayout sigma_layout = SigmaLayout::kNone;
 };
+
+// The partial-point names of the type column (lower case): horizontal, height and aliases.
+std::optional<KnownComponents> partial_point_from_name(std::string_view name);
 
 CoordinateRecord parse_record(const std::vector<Field>& fields, const Layout& l, const Frame& frame,
                               int line_no, NumberStyle& ns, bool keep_descriptions);

@@ -309,6 +309,10 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
   st.points.resize(n_all);
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> whitened_design(n_all);
   std::vector<Eigen::Vector3d> whitened_residual(n_all);
+  // A partial point's design as it is (its square-root weight has no inverse to recover it).
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> partial_design(
+      obs.observed.empty() ? 0 : n_all);
+  Eigen::Index observed_components = 0;
   Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(u, u);
   double square_sum = 0.0;
   double plain_square_sum = 0.0;
@@ -322,10 +326,21 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     ps.residual_norm = ps.residual.norm();
     if (!ps.used) continue;
     ++st.num_points;
-    plain_square_sum += ps.residual.squaredNorm();
+    observed_components += obs.observed_count(i);
+    const bool partial = obs.partial(i);
+    if (partial) {  // the observed components of the residual only
+      const Eigen::Matrix3d h =
+          obs.observed_axes.empty() ? Eigen::Matrix3d::Identity() : obs.observed_axes[i];
+      const Eigen::Vector3d along = h * ps.residual;
+      for (int j = 0; j < 3; ++j) {
+        if ((obs.observed[i] >> j) & 1u) plain_square_sum += along[j] * along[j];
+      }
+    } else {
+      plain_square_sum += ps.residual.squaredNorm();
+    }
     const Eigen::Matrix3d c = obs.residual_covariance(i, linear);
     const Eigen::LLT<Eigen::Matrix3d> llt(c);
-    if (llt.info() != Eigen::Success) {
+    if (llt.info() != Eigen::Success && !partial) {
       throw Error("compute_adjustment_statistics: covariance of point " + std::to_string(i) +
                   " is not positive definite");
     }
@@ -347,17 +362,29 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
       a.block<3, 3>(0, 3).setIdentity();
       if (u == 7) a.col(6) = image;  // d(model)/d(log s)
     }
-    whitened_design[i] = llt.matrixL().solve(a);
-    whitened_residual[i] = llt.matrixL().solve(ps.residual);
+    if (partial) {
+      const Eigen::Matrix3d w = obs.sqrt_weight(i, linear);
+      whitened_design[i] = w * a;
+      whitened_residual[i] = w * ps.residual;
+      partial_design[i] = a;
+    } else {
+      whitened_design[i] = llt.matrixL().solve(a);
+      whitened_residual[i] = llt.matrixL().solve(ps.residual);
+    }
     normal += whitened_design[i].transpose() * whitened_design[i];
     square_sum += whitened_residual[i].squaredNorm();
   }
-  st.num_observations = 3 * st.num_points;
+  st.num_observations = observed_components;  // 3n when every point is 3-D
   st.redundancy = st.num_observations - u;
   st.weighted_square_sum = square_sum;
-  st.rms_residual = st.num_points > 0 ? std::sqrt(plain_square_sum / st.num_points) : 0.0;
+  // Per point (3 components): sqrt(sum |v_i|^2 / n) when all are 3-D.
+  st.rms_residual =
+      st.num_observations > 0
+          ? std::sqrt(3.0 * plain_square_sum / static_cast<double>(st.num_observations))
+          : 0.0;
   if (st.redundancy <= 0) {
-    st.reason = "no redundancy: " + std::to_string(st.num_points) + " points for " +
+    st.reason = "no redundancy: " + std::to_string(st.num_points) + " points (" +
+                std::to_string(st.num_observations) + " observed components) for " +
                 std::to_string(u) + " parameters";
     return st;
   }
@@ -476,9 +503,17 @@ AdjustmentStatistics compute_adjustment_statistics(const Observations& obs,
     }
     // P_i = C_i^-1 and A_i = L_i A~_i (recomputed: no second copy per point), v_i, rotated
     // onto the component axes.
-    const Eigen::LLT<Eigen::Matrix3d> llt(obs.residual_covariance(i, linear));
-    const Eigen::Matrix3d weight = axes * llt.solve(Eigen::Matrix3d::Identity()) * axes.transpose();
-    const Eigen::MatrixXd design = axes * (llt.matrixL() * whitened_design[i]);
+    Eigen::Matrix3d weight;
+    Eigen::MatrixXd design;
+    if (obs.partial(i)) {  // P_i = W^T W, rank 1 or 2
+      const Eigen::Matrix3d w = obs.sqrt_weight(i, linear);
+      weight = axes * (w.transpose() * w) * axes.transpose();
+      design = axes * partial_design[i];
+    } else {
+      const Eigen::LLT<Eigen::Matrix3d> llt(obs.residual_covariance(i, linear));
+      weight = axes * llt.solve(Eigen::Matrix3d::Identity()) * axes.transpose();
+      design = axes * (llt.matrixL() * whitened_design[i]);
+    }
     point_reliability(0.5 * (weight + weight.transpose()), design, axes * ps.residual, ctx, ps);
     if (ps.log_p < worst) {
       worst = ps.log_p;

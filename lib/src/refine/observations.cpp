@@ -1,6 +1,8 @@
 // georient: corresponding points with their a-priori precision; see observations.hpp.
 #include "georient/observations.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <string>
 
@@ -39,6 +41,65 @@ void Observations::validate() const {
   };
   check(target_covariances, "target");
   check(source_covariances, "source");
+  if (!observed.empty()) {
+    if (static_cast<Eigen::Index>(observed.size()) != n ||
+        (!observed_axes.empty() && static_cast<Eigen::Index>(observed_axes.size()) != n)) {
+      throw Error("Observations: " + std::to_string(observed.size()) + " observed masks and " +
+                  std::to_string(observed_axes.size()) + " axes for " + std::to_string(n) +
+                  " points");
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (observed[i] == 0 || observed[i] > 7) {
+        throw Error("Observations: point " + std::to_string(i) + " observes no component");
+      }
+      if (!observed_axes.empty() &&
+          !((observed_axes[i] * observed_axes[i].transpose() - Eigen::Matrix3d::Identity())
+                .cwiseAbs()
+                .maxCoeff() < 1e-9)) {
+        throw Error("Observations: the observed axes of point " + std::to_string(i) +
+                    " are not orthonormal");
+      }
+    }
+  }
+}
+
+int Observations::observed_count(Eigen::Index i) const {
+  if (observed.empty()) return 3;
+  const unsigned m = observed[i];
+  return static_cast<int>((m & 1u) + ((m >> 1) & 1u) + ((m >> 2) & 1u));
+}
+
+Eigen::Matrix3d Observations::sqrt_weight(Eigen::Index i, const Eigen::Matrix3d& linear) const {
+  const Eigen::Matrix3d c = residual_covariance(i, linear);
+  if (!partial(i)) {
+    const Eigen::LLT<Eigen::Matrix3d> llt(c);
+    if (llt.info() != Eigen::Success) {
+      throw Error("Observations: covariance of point " + std::to_string(i) +
+                  " is not positive definite");
+    }
+    return llt.matrixL().solve(Eigen::Matrix3d::Identity());
+  }
+  // The marginal of the observed components along the axes: W = L_oo^-1 S H.
+  const Eigen::Matrix3d h = observed_axes.empty() ? Eigen::Matrix3d::Identity() : observed_axes[i];
+  const Eigen::Matrix3d ch = h * c * h.transpose();
+  int rows[3], k = 0;
+  for (int j = 0; j < 3; ++j) {
+    if ((observed[i] >> j) & 1u) rows[k++] = j;
+  }
+  Eigen::MatrixXd coo(k, k), sh(k, 3);
+  for (int a = 0; a < k; ++a) {
+    sh.row(a) = h.row(rows[a]);
+    for (int b = 0; b < k; ++b) coo(a, b) = ch(rows[a], rows[b]);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (coo + coo.transpose()));
+  if (llt.info() != Eigen::Success) {
+    throw Error("Observations: covariance of the observed components of point " +
+                std::to_string(i) + " is not positive definite");
+  }
+  const Eigen::MatrixXd w = llt.matrixL().solve(sh);
+  Eigen::Matrix3d out = Eigen::Matrix3d::Zero();
+  for (int a = 0; a < k; ++a) out.row(rows[a]) = w.row(a);
+  return out;
 }
 
 bool Observations::used(Eigen::Index i) const { return weights.size() == 0 || weights[i] > 0.0; }

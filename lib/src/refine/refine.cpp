@@ -430,19 +430,27 @@ RefineResult refine_impl(const Observations& obs, const Eigen::Matrix3d& start_l
     const Eigen::Vector3d q = obs.target.col(i) - q0;
     const Eigen::Matrix3d target_cov = obs.residual_covariance(i, Eigen::Matrix3d::Zero());
     const Eigen::LLT<Eigen::Matrix3d> llt(target_cov);
-    if (llt.info() != Eigen::Success && !eiv) {
+    if (llt.info() != Eigen::Success && !eiv && !obs.partial(i)) {
       throw Error("refine: covariance of point " + std::to_string(i) + " is not positive definite");
     }
     const double point_sigma = std::sqrt(obs.residual_covariance(i, start_linear).trace() / 3.0);
     ceres::CostFunction* cost = nullptr;
-    if (eiv) {
+    if (obs.partial(i)) {
+      // A partial point: its marginal weight, with a source covariance at the start's sR.
+      const Eigen::Matrix3d sqrt_information =
+          obs.sqrt_weight(i, eiv ? start_linear : Eigen::Matrix3d::Zero());
+      cost = affine        ? affine_blocks.add(p, q, sqrt_information)
+             : constrained ? constrained_blocks.add(p0, held_tq, held_t, p, q, sqrt_information)
+                           : similarity_blocks.add(p, q, sqrt_information);
+    } else if (eiv) {
       const Eigen::Matrix3d source_cov = flip * obs.source_covariances[i] * flip;
       cost = affine ? affine_blocks.add(p, q, target_cov, source_cov)
              : constrained
                  ? constrained_blocks.add(p0, held_tq, held_t, p, q, target_cov, source_cov)
                  : similarity_blocks.add(p, q, target_cov, source_cov);
     } else {
-      // sqrt information L^-1 (lower triangular): |L^-1 e|^2 = e^T C^-1 e.
+      // sqrt information L^-1 (lower triangular): |L^-1 e|^2 = e^T C^-1 e; a partial point's
+      // has zero rows for its unobserved components (Observations::sqrt_weight).
       const Eigen::Matrix3d sqrt_information = llt.matrixL().solve(Eigen::Matrix3d::Identity());
       cost = affine        ? affine_blocks.add(p, q, sqrt_information)
              : constrained ? constrained_blocks.add(p0, held_tq, held_t, p, q, sqrt_information)

@@ -63,6 +63,7 @@ std::string row(std::initializer_list<std::string> cells, const char* cls = null
 }
 
 std::string num_cell(double v, const char* f = "{:.4f}") {
+  if (std::isnan(v)) return "<td class=\"n\">\u2014</td>";  // not observed (partial point)
   return "<td class=\"n\">" + fmt::format(fmt::runtime(f), v) + "</td>";
 }
 
@@ -315,9 +316,11 @@ std::string residual_table(const SolveReport& r) {
     s += fmt::format("<tr class=\"{}{}{}{}\"><td>{}</td><td>{}</td>", p.check ? "check" : "control",
                      p.rejected ? " rejected" : "", largest ? " largest" : "", flag ? " flag" : "",
                      esc(p.id),
-                     p.check      ? "check"
-                     : p.rejected ? "rejected"
-                                  : "control");
+                     p.check                                   ? "check"
+                     : p.rejected                              ? "rejected"
+                     : p.known == KnownComponents::kHorizontal ? "control (horizontal only)"
+                     : p.known == KnownComponents::kHeight     ? "control (height only)"
+                                                               : "control");
     s += num_cell(p.weight, "{:.4g}") + num_cell(p.residual_enu(0)) + num_cell(p.residual_enu(1)) +
          num_cell(p.residual_enu(2)) + num_cell(p.horizontal()) + num_cell(p.norm());
     if (has_w) s += p.w_max ? num_cell(*p.w_max, "{:.2f}") : std::string("<td></td>");

@@ -49,7 +49,8 @@ std::vector<MapPoint> map_points(const SolveReport& r) {
     m.p = &p;
     m.xy = enu ? Eigen::Vector2d(enu->enu_from_ecef(p.control).head<2>())
                : Eigen::Vector2d(p.control.head<2>());
-    m.v = p.residual_enu.head<2>();
+    m.v = p.residual_enu.head<2>().array().isNaN().select(
+        0.0, p.residual_enu.head<2>());  // 1-D: no arrow
     out.push_back(m);
   }
   return out;
@@ -247,10 +248,14 @@ void map_vectors(std::string& s, const MapLayout& m, const std::vector<MapPoint>
     s += fmt::format("<g class=\"point {}{}\" data-id=\"{}\" transform=\"translate({},{})\">",
                      q.check ? "check" : "control", q.rejected ? " rejected" : "", esc(q.id), px(x),
                      px(y));
-    s += fmt::format("<title>{} ({}): {} {:+.4f} {u}, {} {:+.4f} {u}, {} {:+.4f} {u}</title>",
-                     esc(q.id), use_words(q), names.residual[0], q.residual_enu(0),
-                     names.residual[1], q.residual_enu(1), names.residual[2], q.residual_enu(2),
-                     fmt::arg("u", u));
+    // "—": a component a partial point does not know.
+    const auto value = [&](int k) {
+      return std::isnan(q.residual_enu(k)) ? std::string("\u2014")
+                                           : fmt::format("{:+.4f} {}", q.residual_enu(k), u);
+    };
+    s += fmt::format("<title>{} ({}): {} {}, {} {}, {} {}</title>", esc(q.id), use_words(q),
+                     names.residual[0], value(0), names.residual[1], value(1), names.residual[2],
+                     value(2));
     if (q.check) {
       circle(s, 5.0, kCheckColour);
     } else {
@@ -513,7 +518,8 @@ std::string vertical_chart_svg(const SolveReport& r) {
       px(22), px(y0), names.residual[2], unit);
   for (std::size_t i = 0; i < n; ++i) {
     const PointResidual& p = r.points[i];
-    const double v = p.residual_enu(2) * to_display;
+    const double v =
+        std::isnan(p.residual_enu(2)) ? 0.0 : p.residual_enu(2) * to_display;  // 2-D: no bar
     const double x = left + bar_step * (static_cast<double>(i) + 0.5);
     const bool cut = std::abs(v) > lim;
     const double h = std::min(std::abs(v), lim) * k, bw = bar_step * 0.6;

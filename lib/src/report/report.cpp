@@ -205,7 +205,17 @@ void reliability_text(std::string& out, const SolveReport& r) {
 }
 
 const char* use_name(const PointResidual& p) {
-  return p.check ? "check" : (p.rejected ? "rejected" : "control");
+  if (p.check) return "check";
+  if (p.rejected) return "rejected";
+  // A partial control point says which coordinates it has (its other residuals are "—").
+  return p.known == KnownComponents::kHorizontal ? "ctrl-2D"
+         : p.known == KnownComponents::kHeight   ? "ctrl-1D"
+                                                 : "control";
+}
+
+// A residual column of width 9: "—" for a component that is not observed (NaN).
+std::string residual_cell(double v) {
+  return std::isnan(v) ? fmt::format(" {:>9}", "\u2014") : fmt::format(" {:>9.4f}", v);
 }
 
 void certificate_text(std::string& out, const char* title, const OptimalityCertificate& c) {
@@ -499,9 +509,9 @@ void write_text_report(std::ostream& os, const SolveReport& r) {
     os << out;
     out.clear();
     for (const PointResidual& p : r.points) {
-      out += fmt::format("  {:<12} {:<8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}", p.id,
-                         use_name(p), p.residual_enu(0), p.residual_enu(1), p.residual_enu(2),
-                         p.horizontal(), p.norm());
+      out += fmt::format("  {:<12} {:<8}", p.id, use_name(p)) + residual_cell(p.residual_enu(0)) +
+             residual_cell(p.residual_enu(1)) + residual_cell(p.residual_enu(2)) +
+             residual_cell(p.horizontal()) + residual_cell(p.norm());
       if (tests) {
         out += p.w_max ? fmt::format(" {:>7.2f} {:>6.2f}", *p.w_max, p.redundancy.value_or(0.0))
                        : fmt::format(" {:>7} {:>6}", "-", "-");

@@ -50,6 +50,10 @@ nlohmann::json to_json(const OptimalityCertificate& c) {
 
 // NaN (a parameter the model does not have) is written as null.
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+// A vector whose components may be "not observed" (NaN: null).
+nlohmann::json nullable(const Eigen::Vector3d& v) {
+  return {number(v(0)), number(v(1)), number(v(2))};
+}
 nlohmann::json numbers(const Eigen::Vector3d& v) {
   return {number(v(0)), number(v(1)), number(v(2))};
 }
@@ -173,12 +177,13 @@ nlohmann::json point_json(const SolveReport& r, const PointResidual& p) {
                        {"model_line", p.model_line},
                        {"control_line", p.control_line},
                        {"model", to_json(p.model)},
-                       {"control_fit_frame", to_json(p.control)},
+                       {"control_fit_frame", nullable(p.control)},
                        {"fitted_fit_frame", to_json(p.fitted)},
                        {"residual_fit_frame", to_json(p.residual_fit)},
-                       {"residual_enu", to_json(p.residual_enu)},
-                       {"horizontal", p.horizontal()},
-                       {"norm_3d", p.norm()},
+                       {"residual_enu", nullable(p.residual_enu)},
+                       {"horizontal", number(p.horizontal())},
+                       {"norm_3d", number(p.norm())},
+                       {"known", known_components_name(p.known)},
                        {"rejected", p.rejected}};
   if (p.w_max) pj["w_max"] = *p.w_max;
   if (p.w_max) pj["w_rejected"] = p.w_rejected;

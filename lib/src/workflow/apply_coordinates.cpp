@@ -214,7 +214,14 @@ CoordinateApplyResult apply_to_coordinate_file(const TransformFile& transform,
       header = true;
     }
     if (k == 0) break;
-    for (std::size_t i = 0; i < k; ++i) points.col(static_cast<Eigen::Index>(i)) = chunk[i].coords;
+    for (std::size_t i = 0; i < k; ++i) {
+      if (chunk[i].known != KnownComponents::kAll) {  // NaN coordinates: nothing to transform
+        throw Error(reader.name() + ":" + std::to_string(chunk[i].line) + ": point '" +
+                    chunk[i].id + "' is typed " + known_components_name(chunk[i].known) +
+                    ": apply transforms 3-D points only");
+      }
+      points.col(static_cast<Eigen::Index>(i)) = chunk[i].coords;
+    }
     Eigen::Matrix3Xd mapped;
     try {
       mapped =

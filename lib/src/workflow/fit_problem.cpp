@@ -72,6 +72,11 @@ Frame fit_frame_of(const SolveRequest& req, const Eigen::Matrix3Xd& ecef,
 
 }  // namespace
 
+Eigen::Matrix3d FitProblem::point_axes(Eigen::Index i) const {
+  if (horizon.cols() == 0) return Eigen::Matrix3d::Identity();
+  return enu_from_ecef_rotation(horizon(0, i), horizon(1, i)) * ecef_from_fit;
+}
+
 Eigen::Vector3d FitProblem::to_point_enu(Eigen::Index i, const Eigen::Vector3d& v) const {
   if (horizon.cols() == 0) return v;
   const Eigen::Vector3d v_ecef = ecef_from_fit * v;
@@ -98,6 +103,23 @@ Eigen::Matrix3d control_ecef_jacobian(const SolveRequest& req, const PairedPoint
 
 namespace {
 
+// One control covariance `as_read` (nullptr: the isotropic --sigma) at control coordinates `c`
+// in the fit frame (`fit_enu` when it is a tangent frame other than the control frame).
+Eigen::Matrix3d control_covariance_in_fit(const SolveRequest& req, const Frame& fit,
+                                          const LocalTangentFrame* fit_enu,
+                                          const Eigen::Vector3d& c_read,
+                                          const Eigen::Matrix3d* as_read) {
+  const double sigma = req.adjustment.apriori_sigma_m.value_or(1.0);
+  Eigen::Matrix3d c =
+      as_read ? *as_read : Eigen::Matrix3d(sigma * sigma * Eigen::Matrix3d::Identity());
+  if (fit != req.control_frame) {
+    const Eigen::Matrix3d j = ecef_jacobian(req.control_frame, c_read);
+    c = j * c * j.transpose();
+    if (fit_enu) c = fit_enu->rotation() * c * fit_enu->rotation().transpose();
+  }
+  return 0.5 * (c + c.transpose());
+}
+
 // The control covariances in the fit frame: C_fit = G J C J^T G^T, J = d(ecef)/d(coords) of the
 // control frame, G the ECEF -> fit rotation (identity for ECEF; neither when fitting in the
 // control frame itself). An isotropic --sigma stands in for a file without sigma columns.
@@ -108,18 +130,11 @@ std::vector<Eigen::Matrix3d> control_covariances_in_fit(const SolveRequest& req,
   out.reserve(static_cast<std::size_t>(paired.size()));
   std::optional<LocalTangentFrame> fit_enu;
   if (fit.kind == FrameKind::kEnu && fit != req.control_frame) fit_enu.emplace(fit);
-  const double sigma = req.adjustment.apriori_sigma_m.value_or(1.0);
   for (Eigen::Index i = 0; i < paired.size(); ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    Eigen::Matrix3d c = paired.control_sigmas
-                            ? paired.control_covariance[k]
-                            : Eigen::Matrix3d(sigma * sigma * Eigen::Matrix3d::Identity());
-    if (fit != req.control_frame) {
-      const Eigen::Matrix3d j = control_ecef_jacobian(req, paired, i);
-      c = j * c * j.transpose();
-      if (fit_enu) c = fit_enu->rotation() * c * fit_enu->rotation().transpose();
-    }
-    out.emplace_back(0.5 * (c + c.transpose()));
+    out.push_back(
+        control_covariance_in_fit(req, fit, fit_enu ? &*fit_enu : nullptr, paired.control.col(i),
+                                  paired.control_sigmas ? &paired.control_covariance[k] : nullptr));
   }
   return out;
 }
@@ -136,7 +151,70 @@ std::vector<Eigen::Matrix3d> model_covariances(const SolveRequest& req, PairedPo
   return out;
 }
 
+// Finite provisional values for the unknown coordinates of partial points (place_partial_points
+// replaces them from the closed form): the mean of the coordinate over the points that know it.
+void fill_placeholders(Eigen::Matrix3Xd& control, const std::vector<unsigned char>& known) {
+  for (int k = 0; k < 3; ++k) {
+    double sum = 0.0;
+    int count = 0;
+    for (Eigen::Index i = 0; i < control.cols(); ++i) {
+      if ((known[static_cast<std::size_t>(i)] >> k) & 1u) {
+        sum += control(k, i);
+        ++count;
+      }
+    }
+    const double value = count > 0 ? sum / count : 0.0;
+    for (Eigen::Index i = 0; i < control.cols(); ++i) {
+      if (((known[static_cast<std::size_t>(i)] >> k) & 1u) == 0) control(k, i) = value;
+    }
+  }
+}
+
 }  // namespace
+
+double place_partial_points(const SolveRequest& req, FitProblem& f,
+                            const AffineTransform& fit_from_source) {
+  std::optional<LocalTangentFrame> fit_enu;
+  if (f.fit.kind == FrameKind::kEnu && f.fit != req.control_frame) fit_enu.emplace(f.fit);
+  const bool own = f.fit == req.control_frame;
+  const Frame geodetic = own ? Frame{} : geodetic_frame_of(req.control_frame);
+  const bool covariances = !f.target_covariances.empty();
+  double moved = 0.0;
+  for (Eigen::Index i = 0; i < f.size(); ++i) {
+    if (!f.partial(i)) continue;
+    const std::size_t k = static_cast<std::size_t>(i);
+    try {
+      const Eigen::Vector3d fitted = fit_from_source * Eigen::Vector3d(f.source.col(i));
+      Eigen::Vector3d ecef;
+      Eigen::Vector3d c;
+      if (own) {
+        c = fitted;
+      } else {
+        ecef = fit_enu ? fit_enu->ecef_from_enu(fitted) : fitted;
+        c = from_ecef(req.control_frame, ecef);
+      }
+      for (int j = 0; j < 3; ++j) {
+        if ((f.known[k] >> j) & 1u) c[j] = f.control_as_read(j, i);
+      }
+      Eigen::Vector3d target = c;
+      if (!own) {
+        ecef = to_ecef(req.control_frame, c);
+        target = fit_enu ? fit_enu->enu_from_ecef(ecef) : ecef;
+        if (f.horizon.cols() > 0) f.horizon.col(i) = from_ecef(geodetic, ecef).head<2>();
+      }
+      moved = std::max(moved, (target - f.target.col(i)).norm());
+      f.target.col(i) = target;
+      if (covariances) {
+        f.target_covariances[k] = control_covariance_in_fit(
+            req, f.fit, fit_enu ? &*fit_enu : nullptr, c,
+            f.control_covariance_as_read.empty() ? nullptr : &f.control_covariance_as_read[k]);
+      }
+    } catch (const Error& e) {
+      throw point_error(req.control_path, f.control_line[k], f.ids[k], e.what());
+    }
+  }
+  return moved;
+}
 
 FitProblem make_fit_problem(const SolveRequest& req, PairedPoints&& paired) {
   FitProblem f;
@@ -144,10 +222,26 @@ FitProblem make_fit_problem(const SolveRequest& req, PairedPoints&& paired) {
   f.model_sigmas = paired.model_sigmas;
   f.control_sigmas = paired.control_sigmas;
   const bool tied = is_geographic(req.control_frame);
+  std::vector<bool> not_centred = paired.check;  // the tangent frame's origin: 3-D control only
+  if (!paired.known.empty()) {
+    f.known = paired.known;
+    f.control_as_read = paired.control;
+    if (paired.control_sigmas && !paired.control_covariance.empty()) {
+      f.control_covariance_as_read = paired.control_covariance;
+    }
+    fill_placeholders(paired.control, paired.known);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      if (paired.known[k] != 7) not_centred[k] = true;
+    }
+    if (std::find(not_centred.begin(), not_centred.end(), false) == not_centred.end()) {
+      not_centred = paired.check;  // no 3-D control point: the closed form will say so
+    }
+  }
   Eigen::Matrix3Xd ecef = tied ? control_to_ecef(req, paired) : Eigen::Matrix3Xd(3, 0);
   // Local control is fitted in its own frame (validate_request refused ENU and ECEF for it). With
   // no common point there is nothing to centre a tangent frame on; solve() then reports it.
-  f.fit = tied && n > 0 ? fit_frame_of(req, ecef, paired.check) : req.control_frame;
+  f.fit = tied && n > 0 ? fit_frame_of(req, ecef, not_centred) : req.control_frame;
   f.unit = f.fit.kind == FrameKind::kLocal ? req.local_unit : LengthUnit::kMetre;
 
   const AdjustmentRequest& a = req.adjustment;
@@ -202,7 +296,9 @@ FitProblem make_fit_problem(const SolveRequest& req, PairedPoints&& paired) {
       }
       w = 3.0 / paired.control_trace[k];  // the inverse of the mean variance (frame-invariant)
     }
-    f.weights(i) = paired.check[k] ? 0.0 : w;
+    // Partial points: not in the closed form (it starts from the 3-D points), in the adjustment.
+    const bool partial = !paired.known.empty() && paired.known[k] != 7;
+    f.weights(i) = paired.check[k] || partial ? 0.0 : w;
   }
   if (geodetic_model) {
     f.model_as_read = std::move(paired.model);

@@ -168,6 +168,11 @@ PairedPoints read_and_match(const SolveRequest& req) {
                     ": a point-type column (control, check, ignore) is read from the control "
                     "file only; drop it from the model file (or name it skip)");
       }
+      if (rec.known !=
+          KnownComponents::kAll) {  // the type column is refused above; a library caller
+        throw Error(req.model_path + ":" + std::to_string(rec.line) + ": point '" + rec.id +
+                    "': a model point is 3-D (only control points may be partial)");
+      }
       if (keep_covariances && rec.covariance) p.model_covariance.push_back(*rec.covariance);
     };
     if (req.model_points) {
@@ -203,6 +208,10 @@ PairedPoints read_and_match(const SolveRequest& req) {
       p.control.col(k) = rec.coords;
       p.control_line[k] = rec.line;
       use[k] = rec.use;
+      if (rec.known != KnownComponents::kAll) {
+        if (p.known.empty()) p.known.assign(n, 7);
+        p.known[k] = static_cast<unsigned char>(known_mask(rec.known));
+      }
       if (!rec.covariance) continue;
       if (keep_covariances) {
         if (p.control_covariance.empty()) p.control_covariance.resize(n);
@@ -253,6 +262,20 @@ PairedPoints read_and_match(const SolveRequest& req) {
     if (!p.model_covariance.empty()) keep(p.model_covariance, common);
     if (!p.control_covariance.empty()) keep(p.control_covariance, common);
     if (!p.control_trace.empty()) keep(p.control_trace, common);
+    if (!p.known.empty()) keep(p.known, common);
+  }
+  // Partial points are control points: a check point is compared in 3-D.
+  for (std::size_t i = 0; i < p.known.size(); ++i) {
+    if (p.known[i] != 7 && p.check[i]) {
+      throw RequestError("check point '" + std::string(p.ids[i]) + "' (--check) is typed " +
+                         (p.known[i] == 3 ? "horizontal" : "height") + " in " + req.control_path +
+                         ":" + std::to_string(p.control_line[i]) +
+                         ": partial points are control points only");
+    }
+  }
+  if (std::find_if(p.known.begin(), p.known.end(), [](unsigned char m) { return m != 7; }) ==
+      p.known.end()) {
+    p.known.clear();  // the partial points were ignored or unmatched
   }
   p.model_sigmas = model_sigmas && !p.ids.empty();
   p.control_sigmas = control_sigmas && !p.ids.empty();

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "georient/error.hpp"
 
@@ -120,8 +121,21 @@ void adjust(const SolveRequest& req, FitProblem& problem, SolveReport& report,
   obs.weights = report.apriori_sigmas
                     ? Eigen::VectorXd((problem.weights.array() > 0.0).cast<double>())
                     : problem.weights;
-  obs.target_covariances = std::move(problem.target_covariances);
-  obs.source_covariances = std::move(problem.source_covariances);  // errors in both sets
+  if (problem.any_partial()) {
+    // Partial points: weight 1 in the adjustment (not in the closed form), their known
+    // components along their own (e, n, u); the covariances are kept for the next placement.
+    obs.observed = problem.known;
+    obs.observed_axes.resize(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      obs.observed_axes[static_cast<std::size_t>(i)] = problem.point_axes(i);
+      if (problem.partial(i)) obs.weights(i) = 1.0;
+    }
+    obs.target_covariances = problem.target_covariances;
+    obs.source_covariances = problem.source_covariances;
+  } else {
+    obs.target_covariances = std::move(problem.target_covariances);
+    obs.source_covariances = std::move(problem.source_covariances);  // errors in both sets
+  }
 
   const SolveOptions options = solve_options(req);
   RefineOptions refine_opts = refine_options(req);
@@ -197,6 +211,16 @@ PointResidual point_residual(const FitProblem& p, Eigen::Index i, bool rejected,
   r.fitted = f * Eigen::Vector3d(p.source.col(i));
   r.residual_fit = r.control - r.fitted;
   r.residual_enu = p.to_point_enu(i, r.residual_fit);
+  // An unknown coordinate has no residual: NaN, "not observed" in the reports (`control` keeps
+  // the provisional position, from the model under the transform).
+  if (p.partial(i)) {
+    r.known = p.known[k] == 3 ? KnownComponents::kHorizontal : KnownComponents::kHeight;
+    for (int j = 0; j < 3; ++j) {
+      if (((p.known[k] >> j) & 1u) == 0) {
+        r.residual_enu[j] = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
   if (stats && stats->points[k].used) {
     r.w_max = stats->points[k].w_max;
     r.redundancy = stats->points[k].redundancy_number;

@@ -67,6 +67,9 @@ struct PairedPoints {
   /// control file has sigmas: for the warning about a datum change coarser than the survey.
   std::optional<double> control_smallest_sigma;
   std::vector<bool> check;  ///< a check point (SolveRequest::check_ids or the type column)
+  /// Partial control points (type horizontal / height): per point the known_mask of its control
+  /// coordinates (7: 3-D); empty when every point is 3-D. Unknown coordinates are NaN.
+  std::vector<unsigned char> known;
   /// Common ids that the control file's type column marks `ignore`: listed, not used.
   std::vector<std::string> ignored;
   bool model_sigmas = false;  ///< the file has sigma columns and a common point
@@ -103,8 +106,20 @@ struct FitProblem {
   /// enu_from_ecef_rotation(lat, lon) (16 bytes a point instead of the 72 of the matrix). Empty
   /// when the fit frame's own axes are the horizon (local, grid: x, y horizontal).
   Eigen::Matrix2Xd horizon;
+  /// Partial control points: per point the mask of its known components along its (e, n, u)
+  /// (7: 3-D), empty when every point is 3-D; and the control coordinates and covariances as
+  /// read (NaN where unknown), from which place_partial_points rebuilds them.
+  std::vector<unsigned char> known;
+  Eigen::Matrix3Xd control_as_read;
+  std::vector<Eigen::Matrix3d> control_covariance_as_read;
 
   Eigen::Index size() const { return source.cols(); }
+  bool any_partial() const { return !known.empty(); }
+  bool partial(Eigen::Index i) const {
+    return !known.empty() && known[static_cast<std::size_t>(i)] != 7;
+  }
+  /// Point i's (e, n, u) axes as rows in fit coordinates (identity when `horizon` is empty).
+  Eigen::Matrix3d point_axes(Eigen::Index i) const;
   const Eigen::Matrix3Xd& model() const { return model_as_read.cols() ? model_as_read : source; }
   /// A fit-frame vector (a residual) as (dE, dN, dU) in point i's own horizon.
   Eigen::Vector3d to_point_enu(Eigen::Index i, const Eigen::Vector3d& v) const;
@@ -121,6 +136,15 @@ Eigen::Matrix3d control_ecef_jacobian(const SolveRequest& request, const PairedP
 /// Builds the fit problem; consumes `paired`. Throws georient::Error naming file, line and point
 /// for a coordinate that cannot be converted, or a missing sigma that --weights sigma needs.
 FitProblem make_fit_problem(const SolveRequest& request, PairedPoints&& paired);
+
+/// Partial control points: fills each one's unknown coordinates with those of its model point
+/// under `fit_from_source` (a provisional position, in the control frame) and rebuilds its
+/// target, horizon and covariance in the fit frame. Returns the largest move of a target
+/// (fit units). The solution does not depend on the provisional values (the unknown components
+/// have no weight); only the linearisation point of a height point's horizon does, hence the
+/// iteration in run_solve. Throws georient::Error naming file, line and point.
+double place_partial_points(const SolveRequest& request, FitProblem& problem,
+                            const AffineTransform& fit_from_source);
 
 /// Stage 4: the closed form (report.estimate) and, when asked, its certificate.
 void closed_form(const SolveRequest& request, const FitProblem& problem, SolveReport& report);

@@ -143,17 +143,23 @@ std::string weights_description(const SolveReport& r) {
 ResidualSummary summarize(const std::vector<PointResidual>& residuals, bool check_points) {
   ResidualSummary s;
   Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+  Eigen::Vector3d per_axis = Eigen::Vector3d::Zero();  // partial points: per axis its own count
   for (const PointResidual& r : residuals) {
     if (r.check != check_points || r.rejected) continue;
     ++s.count;
-    sum_sq += r.residual_enu.cwiseAbs2();
-    if (r.norm() > s.largest || s.largest_id.empty()) {
-      s.largest = r.norm();
+    for (int k = 0; k < 3; ++k) {
+      if (std::isnan(r.residual_enu(k))) continue;  // not observed
+      sum_sq(k) += r.residual_enu(k) * r.residual_enu(k);
+      per_axis(k) += 1.0;
+    }
+    const double size = r.observed_norm();
+    if (size > s.largest || s.largest_id.empty()) {
+      s.largest = size;
       s.largest_id = r.id;
     }
   }
   if (s.count == 0) return s;
-  const Eigen::Vector3d mean_sq = sum_sq / s.count;
+  const Eigen::Vector3d mean_sq = sum_sq.cwiseQuotient(per_axis.cwiseMax(1.0));
   s.rms_enu = mean_sq.cwiseSqrt();
   s.rms_horizontal = std::sqrt(mean_sq(0) + mean_sq(1));
   s.rms_vertical = s.rms_enu(2);
@@ -179,6 +185,41 @@ bool needs_adjustment(const SolveRequest& req) {
   return !(k == 0 || k == 3 || vertical_only);
 }
 
+// What partial control points (type horizontal / height) need: the adjustment, which alone uses
+// them, and none of the refits that start from the closed form of all points.
+void check_partial_request(const SolveRequest& req) {
+  const AdjustmentRequest& a = req.adjustment;
+  const std::string what = req.control_path +
+                           ": control points typed horizontal or height (known only in 2-D or "
+                           "only in height) ";
+  if (a.snoop || a.ransac_threshold_m || a.leave_one_out) {
+    throw RequestError(what +
+                       "are not with --snoop, --robust (RANSAC) or --loo, whose refits use the "
+                       "closed form of 3-D points");
+  }
+  if (!a.refine) {
+    throw RequestError(what + "are used by the adjustment only: add --refine");
+  }
+}
+
+// Appended to a closed form's refusal when there are partial points: what it started from.
+std::string partial_start_note(const solve_stages::FitProblem& p) {
+  int full = 0, horizontal = 0, height = 0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    if (p.check[static_cast<std::size_t>(i)]) continue;
+    const unsigned m = p.known[static_cast<std::size_t>(i)];
+    (m == 7 ? full : m == 3 ? horizontal : height) += 1;
+  }
+  return fmt::format(
+      " (the closed form starts from the control points known in 3-D: {} of them; the {} "
+      "horizontal-only and {} height-only points join in the adjustment)",
+      full, horizontal, height);
+}
+
+// The provisional positions of partial points have settled (fit units): far below any survey
+// precision, and the solution's dependence on them is second order.
+constexpr double kPartialSettled = 1e-7;
+
 }  // namespace
 
 SolveReport run_solve(const SolveRequest& request) {
@@ -203,10 +244,35 @@ SolveReport run_solve(const SolveRequest& request) {
   }();
   report.fit_frame = problem.fit;
   report.unit = problem.unit;
+  if (problem.any_partial()) check_partial_request(req);
   closed_form(req, problem, report);
-  if (!report.estimate.ok()) return report;
+  if (!report.estimate.ok()) {
+    if (problem.any_partial()) report.reason += partial_start_note(problem);
+    return report;
+  }
   std::vector<bool> rejected(static_cast<std::size_t>(problem.size()), false);
-  if (req.adjustment.any()) adjust(req, problem, report, rejected);
+  if (problem.any_partial()) {
+    // Provisional positions of the partial points from the current transform, then the
+    // adjustment, until the provisional positions settle (a height point's horizon and the
+    // Jacobian of its covariance depend on them; the solution does not otherwise).
+    AffineTransform current = report.estimate.affine;
+    for (int pass = 0; pass < 6; ++pass) {
+      const double moved = place_partial_points(req, problem, current);
+      if (pass > 0 && !(moved > kPartialSettled)) break;
+      adjust(req, problem, report, rejected);
+      if (!report.refinement) return report;
+      const auto& st = report.refinement->statistics;
+      if (st && !st->ok() && st->reason.find("singular") != std::string::npos) {
+        // The 3-D points determine the model; this is the partial points' own geometry.
+        report.reason = "the control points cannot determine the transform: " + st->reason;
+        report.refinement.reset();
+        return report;
+      }
+      current = report.refinement->transform.affine;
+    }
+  } else if (req.adjustment.any()) {
+    adjust(req, problem, report, rejected);
+  }
   residuals(req, problem, rejected, report);
   report.proj_pipeline = model_to_crs_pipeline(report);
   return report;
