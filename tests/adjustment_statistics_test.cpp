@@ -882,5 +882,309 @@ TEST(AdjustmentStatisticsDistributions, LogUpperTailIsFiniteWhereThePValueUnderf
   EXPECT_NEAR(chi_square_log_upper_tail(z * z, 1.0), expected, 1e-6);
 }
 
+// ---- Partial points (known only horizontally or only in height) -------------------------------
+
+// A scene with 4 points known in 3-D, 3 only horizontally (mask 3) and 3 only in height (mask 4),
+// each along its own slightly tilted horizon (the axes of a point's e, n, u), with random
+// covariances.
+Scene partial_scene(std::mt19937_64& rng) {
+  const Eigen::Index n = 10;
+  Scene sc = make_scene(rng, n);
+  std::uniform_real_distribution<double> tilt(-2e-3, 2e-3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    sc.obs.target_covariances.push_back(random_covariance(rng, 0.01, 0.04));
+    sc.obs.observed.push_back(i < 4 ? 7 : i < 7 ? 3 : 4);
+    sc.obs.observed_axes.emplace_back(
+        (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(tilt(rng) * 100.0, Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix());
+  }
+  return sc;
+}
+
+// The noise of a partial point: the full covariance's noise; its unobserved component is then
+// moved by any amount (a placeholder), which must change nothing.
+Eigen::Matrix3Xd noisy_target(std::mt19937_64& rng, const Observations& obs,
+                              double placeholder_sd) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Matrix3Xd t = obs.target;
+  for (Eigen::Index i = 0; i < obs.size(); ++i) {
+    const Eigen::Matrix3d l = obs.target_covariances[i].llt().matrixL();
+    t.col(i) += l * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    for (int j = 0; j < 3; ++j) {
+      if (((obs.observed[i] >> j) & 1u) == 0) {
+        t.col(i) += placeholder_sd * g(rng) * obs.observed_axes[i].row(j).transpose();
+      }
+    }
+  }
+  return t;
+}
+
+// The start: the closed form of the 3-D points only (the partial ones get weight 0).
+Estimate start_from_full_points(const Observations& obs) {
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(obs.size());
+  for (Eigen::Index i = 0; i < obs.size(); ++i) w[i] = obs.partial(i) ? 0.0 : 1.0;
+  return solve(Method::kArunSvd, obs.source, obs.target, w, SolveOptions{ScaleMode::kUmeyama});
+}
+
+StatisticsOptions along_observed_axes(const Observations& obs) {
+  StatisticsOptions o;
+  o.component_axes = [&obs](Eigen::Index i) { return obs.observed_axes[i]; };
+  return o;
+}
+
+// Known answer: the adjustment with partial points equals a dense Gauss-Markov computation on the
+// observed components only (rows of the oracle's full system selected, Gauss-Newton iterated
+// from the truth): the transform to 1e-8 m at the points, and sigma0, Q_xx, the redundancy
+// numbers, w and MDB of every observed component; the unobserved ones have none.
+TEST(AdjustmentStatisticsPartial, MatchesTheDenseGaussMarkovOnTheObservedComponents) {
+  std::mt19937_64 rng(8201);
+  Scene sc = partial_scene(rng);
+  sc.obs.target = noisy_target(rng, sc.obs, 50.0);
+  RefineOptions options;
+  options.type = TransformType::kSimilarity;
+  options.statistics = along_observed_axes(sc.obs);
+  const RefineResult res = refine(sc.obs, start_from_full_points(sc.obs), options);
+  ASSERT_TRUE(res.ok()) << res.reason;
+  ASSERT_TRUE(res.statistics && res.statistics->ok()) << res.statistics->reason;
+  const AdjustmentStatistics& st = *res.statistics;
+  const Eigen::Index n = sc.obs.size();
+  EXPECT_EQ(st.num_observations, 4 * 3 + 3 * 2 + 3 * 1);
+  EXPECT_EQ(st.redundancy, 21 - 7);
+
+  // The dense system on the observed rows.
+  std::vector<int> rows;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if ((sc.obs.observed[i] >> j) & 1u) rows.push_back(static_cast<int>(3 * i + j));
+    }
+  }
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+  const Eigen::Vector3d p0 = st.source_reference;
+  SimilarityTransform x = sc.truth;
+  testing::DenseAdjustment d;
+  Eigen::MatrixXd a(m, 7), c(m, m), q;
+  Eigen::VectorXd v(m);
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    d = testing::dense_adjustment(sc.obs, x, 7, p0, sc.obs.observed_axes);
+    for (Eigen::Index r = 0; r < m; ++r) {
+      a.row(r) = d.a.row(rows[r]);
+      v[r] = d.v[rows[r]];
+      for (Eigen::Index k = 0; k < m; ++k) c(r, k) = d.c(rows[r], rows[k]);
+    }
+    const Eigen::MatrixXd p = c.inverse();
+    q = (a.transpose() * p * a).inverse();
+    const Eigen::VectorXd dx = q * a.transpose() * p * v;
+    // Apply the increment in the oracle's parameterisation (omega, T0, log s).
+    const Eigen::Vector3d w = dx.head<3>();
+    const Eigen::Vector3d t0 = x * p0 + Eigen::Vector3d(dx.segment<3>(3));
+    if (w.norm() > 0) x.rotation = Eigen::AngleAxisd(w.norm(), w.normalized()) * x.rotation;
+    x.scale *= std::exp(dx[6]);
+    x.translation = t0 - x.scale * x.rotation * p0;
+  }
+  const SimilarityTransform& e = res.transform.similarity;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    EXPECT_LT(
+        (e * Eigen::Vector3d(sc.obs.source.col(i)) - x * Eigen::Vector3d(sc.obs.source.col(i)))
+            .norm(),
+        1e-8)
+        << "point " << i;
+  }
+  const Eigen::MatrixXd p = c.inverse();
+  const Eigen::MatrixXd qvv = c - a * q * a.transpose();
+  const Eigen::MatrixXd r = qvv * p, mm = p * qvv * p;
+  const Eigen::VectorXd g = p * v;
+  const double omega = v.dot(g);
+  EXPECT_NEAR(st.weighted_square_sum, omega, 1e-8 * omega);
+  EXPECT_NEAR(st.sigma0, std::sqrt(omega / static_cast<double>(m - 7)), 1e-8);
+  EXPECT_NEAR(r.trace(), 14.0, 1e-9);
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_NEAR(st.cofactor(k, k), q(k, k), 1e-8 * q(k, k)) << "parameter " << k;
+  }
+  Eigen::Index row = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const PointStatistics& ps = st.points[i];
+    for (int j = 0; j < 3; ++j) {
+      if (((sc.obs.observed[i] >> j) & 1u) == 0) {
+        EXPECT_TRUE(std::isnan(ps.redundancy_components[j])) << i << " " << j;
+        EXPECT_TRUE(std::isnan(ps.w[j]) && std::isnan(ps.mdb[j])) << i << " " << j;
+        continue;
+      }
+      EXPECT_NEAR(ps.redundancy_components[j], r(row, row), 1e-8) << i << " " << j;
+      EXPECT_NEAR(ps.w[j], g[row] / std::sqrt(mm(row, row)), 1e-6) << i << " " << j;
+      EXPECT_NEAR(ps.mdb[j], st.delta0 / std::sqrt(mm(row, row)), 1e-8) << i << " " << j;
+      ++row;
+    }
+    EXPECT_EQ(ps.point_test_dof, sc.obs.observed_count(i)) << "point " << i;
+  }
+}
+
+// The unobserved coordinate is a placeholder: moving it by hundreds of metres along the point's
+// unobserved axis changes neither the transform nor any statistic beyond rounding.
+TEST(AdjustmentStatisticsPartial, TheUnobservedCoordinateChangesNothing) {
+  std::mt19937_64 rng(8202);
+  Scene sc = partial_scene(rng);
+  sc.obs.target = noisy_target(rng, sc.obs, 0.0);
+  Observations moved = sc.obs;
+  for (Eigen::Index i = 0; i < moved.size(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (((moved.observed[i] >> j) & 1u) == 0) {
+        moved.target.col(i) += 300.0 * (j + 1) * moved.observed_axes[i].row(j).transpose();
+      }
+    }
+  }
+  RefineOptions options;
+  options.type = TransformType::kSimilarity;
+  options.statistics = along_observed_axes(sc.obs);
+  const Estimate start = start_from_full_points(sc.obs);  // the 3-D points are the same
+  const RefineResult a = refine(sc.obs, start, options);
+  const RefineResult b = refine(moved, start, options);
+  ASSERT_TRUE(a.ok() && b.ok() && a.statistics->ok() && b.statistics->ok());
+  for (Eigen::Index i = 0; i < sc.obs.size(); ++i) {
+    const Eigen::Vector3d p = sc.obs.source.col(i);
+    EXPECT_LT((a.transform.similarity * p - b.transform.similarity * p).norm(), 1e-8);
+  }
+  EXPECT_NEAR(a.statistics->sigma0, b.statistics->sigma0, 1e-9);
+  EXPECT_NEAR(a.statistics->rms_residual, b.statistics->rms_residual, 1e-9);
+  for (Eigen::Index i = 0; i < sc.obs.size(); ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double wa = a.statistics->points[i].w[j], wb = b.statistics->points[i].w[j];
+      if (std::isnan(wa)) {
+        EXPECT_TRUE(std::isnan(wb));
+      } else {
+        EXPECT_NEAR(wa, wb, 1e-6);
+      }
+    }
+  }
+}
+
+// Monte Carlo on the mix of 3-D, horizontal-only and height-only points, for the similarity and
+// the site calibration with scale (rx, ry held: rz, T0, log s): the reported standard deviations
+// match the sample ones within 10 % (1000 trials), and the per-component w-test (alpha0 0.01 here,
+// so the count is informative) rejects at its level over the observed components (binomial
+// bound, mean +- 5 sd).
+void partial_monte_carlo(bool site, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Scene sc = partial_scene(rng);
+  RefineOptions options;
+  options.type = TransformType::kSimilarity;
+  if (site) {
+    options.fixed.fix(HelmertParameter::kRx, 0.0);
+    options.fixed.fix(HelmertParameter::kRy, 0.0);
+    sc.truth.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
+                           sc.truth.scale * sc.truth.rotation * Eigen::Vector3d(1000, 2000, 100);
+    sc.obs.target = sc.truth.apply(sc.obs.source);
+  }
+  options.statistics = along_observed_axes(sc.obs);
+  options.statistics.blunder_alpha = 0.01;
+  options.statistics.fixed = options.fixed;
+  const int u = site ? 5 : 7;
+  const int trials = 1000;
+  Eigen::MatrixXd samples(u, trials);
+  Eigen::VectorXd reported = Eigen::VectorXd::Zero(u);
+  int tests = 0, rejections = 0;
+  const double critical = normal_quantile(1.0 - 0.5 * 0.01);
+  Observations obs = sc.obs;
+  for (int trial = 0; trial < trials; ++trial) {
+    obs.target = noisy_target(rng, sc.obs, 20.0);
+    const RefineResult res = refine(obs, start_from_full_points(obs), options);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
+    const AdjustmentStatistics& st = *res.statistics;
+    const SimilarityTransform& e = res.transform.similarity;
+    const Eigen::Vector3d t0 = e * st.source_reference - sc.truth * st.source_reference;
+    if (site) {
+      const Eigen::Matrix3d d = e.rotation * sc.truth.rotation.transpose();
+      samples(0, trial) = std::atan2(d(1, 0), d(0, 0));
+      samples.col(trial).segment<3>(1) = t0;
+      samples(4, trial) = std::log(e.scale / sc.truth.scale);
+    } else {
+      const Eigen::AngleAxisd da(e.rotation * sc.truth.rotation.transpose());
+      samples.col(trial).head<3>() = da.angle() * da.axis();
+      samples.col(trial).segment<3>(3) = t0;
+      samples(6, trial) = std::log(e.scale / sc.truth.scale);
+    }
+    reported += st.parameter_sd_a_priori;
+    for (const PointStatistics& ps : st.points) {
+      for (int j = 0; j < 3; ++j) {
+        if (std::isnan(ps.w[j])) continue;
+        ++tests;
+        rejections += std::fabs(ps.w[j]) > critical ? 1 : 0;
+      }
+    }
+  }
+  reported /= trials;
+  const Eigen::VectorXd mean = samples.rowwise().mean();
+  const Eigen::VectorXd sample_sd =
+      ((samples.colwise() - mean).rowwise().squaredNorm() / (trials - 1)).cwiseSqrt();
+  for (int k = 0; k < u; ++k) {
+    std::printf(
+        "[partial monte carlo] %s parameter %d: sample sd %.4e, reported %.4e (ratio %.3f)\n",
+        site ? "site5" : "similarity", k, sample_sd[k], reported[k], sample_sd[k] / reported[k]);
+    EXPECT_NEAR(sample_sd[k] / reported[k], 1.0, 0.10) << "parameter " << k;
+  }
+  EXPECT_EQ(tests, trials * 21);  // every observed component is tested, no other
+  const double expected = 0.01 * tests, sd = std::sqrt(tests * 0.01 * 0.99);
+  std::printf("[partial monte carlo] w-test rejections %d of %d (expected %.0f +- %.0f)\n",
+              rejections, tests, expected, sd);
+  EXPECT_NEAR(rejections, expected, 5.0 * sd);
+}
+
+TEST(AdjustmentStatisticsPartial, SimilarityMatchesMonteCarlo) { partial_monte_carlo(false, 8203); }
+TEST(AdjustmentStatisticsPartial, SiteCalibrationMatchesMonteCarlo) {
+  partial_monte_carlo(true, 8204);
+}
+
+// Information only adds: without the height-only points every parameter's standard deviation is
+// at least as large, and the tilts (rotation about x and y) and the vertical shift grow clearly;
+// without the horizontal-only points the rotation about the vertical does.
+TEST(AdjustmentStatisticsPartial, LeavingOutPartialPointsWidensThePrecision) {
+  std::mt19937_64 rng(8205);
+  Scene sc = partial_scene(rng);
+  sc.truth.rotation.setIdentity();  // omega_x,y are the tilts, omega_z the azimuth
+  sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
+                         sc.truth.scale * Eigen::Vector3d(1000, 2000, 100);
+  sc.obs.target = sc.truth.apply(sc.obs.source);
+  const auto sd = [&](unsigned char leave_out) {
+    Observations o = sc.obs;
+    o.weights = Eigen::VectorXd::Ones(o.size());
+    for (Eigen::Index i = 0; i < o.size(); ++i) {
+      if (o.observed[i] == leave_out) o.weights[i] = 0.0;
+    }
+    const AdjustmentStatistics st =
+        compute_adjustment_statistics(o, adjusted(sc.truth, TransformType::kSimilarity));
+    EXPECT_TRUE(st.ok()) << st.reason;
+    return Eigen::VectorXd(st.parameter_sd_a_priori);
+  };
+  const Eigen::VectorXd all = sd(0), no_height = sd(4), no_horizontal = sd(3);
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_GE(no_height[k], all[k] * (1.0 - 1e-12)) << "parameter " << k;
+    EXPECT_GE(no_horizontal[k], all[k] * (1.0 - 1e-12)) << "parameter " << k;
+  }
+  EXPECT_GT(no_height[0], 1.05 * all[0]);      // tilt about x
+  EXPECT_GT(no_height[1], 1.05 * all[1]);      // tilt about y
+  EXPECT_GT(no_height[5], 1.05 * all[5]);      // T0_z
+  EXPECT_GT(no_horizontal[2], 1.05 * all[2]);  // azimuth
+}
+
+// A partial point alone does not determine what it does not observe: height-only points and one
+// 3-D point leave the rotation about the vertical undetermined, reported as a reason.
+TEST(AdjustmentStatisticsPartial, HeightOnlyPointsCannotFixTheAzimuth) {
+  std::mt19937_64 rng(8206);
+  Scene sc = partial_scene(rng);
+  for (Eigen::Index i = 0; i < sc.obs.size(); ++i) {
+    sc.obs.observed[i] = i == 0 ? 7 : 4;
+    sc.obs.observed_axes[i].setIdentity();
+  }
+  const AdjustmentStatistics st =
+      compute_adjustment_statistics(sc.obs, adjusted(sc.truth, TransformType::kSimilarity));
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.reason.find("singular"), std::string::npos) << st.reason;
+  // And a mask that observes nothing is a caller bug.
+  sc.obs.observed[1] = 0;
+  EXPECT_THROW(sc.obs.validate(), Error);
+}
+
 }  // namespace
 }  // namespace georient

@@ -645,13 +645,62 @@ TEST(CoordinateFileTest, PointTypeColumn) {
   o.columns = "id,type,x,y,z";
   EXPECT_EQ(read_coordinates(in, "t.csv", Frame::local(), o).records[0].use, PointUse::kCheck);
   EXPECT_EQ(read_error("id,x,y,z,type\nA,1,2,3,control\nB,4,5,6,chek\n"),
-            "pts.csv:3: column 5 (\"chek\"): unknown point type (control, check or ignore)");
+            "pts.csv:3: column 5 (\"chek\"): unknown point type (control, check, ignore, "
+            "horizontal or height)");
   EXPECT_EQ(read_error("id,x,y,z,type\nA,1,2,3,\n"),
-            "pts.csv:2: column 5 (\"\"): empty point type (control, check or ignore)");
+            "pts.csv:2: column 5 (\"\"): empty point type (control, check, ignore, horizontal or "
+            "height)");
   // A missing type is not the optional last column of a description: the count is an error.
   EXPECT_THAT(read_error("id,x,y,z,type\nA,1,2,3\n"),
               HasSubstr("pts.csv:2: 4 columns, expected 5"));
   EXPECT_THAT(read_error("id,x,y,z,type,use\nA,1,2,3,check,check\n"), HasSubstr("same meaning"));
+}
+
+// Partial control points: type horizontal / height (and aliases); the coordinates they do not
+// know may be empty or hold a number, and come back as NaN (never 0); their sigmas may be empty
+// (a placeholder variance, the largest known one, no correlation with the known axes). An empty
+// coordinate of a 3-D point is an error naming the line; ECEF has no partial points.
+TEST(CoordinateFileTest, PartialPointsHorizontalAndHeight) {
+  const CoordinateFile f = read(
+      "id,type,e,n,h,se,sn,su\nA,control,1,2,3,0.01,0.02,0.03\nB,horizontal,4,5,,0.01,0.02,\n"
+      "C,Height,,,9,,,0.05\nD,2d,1,1,99,0.01,0.01,0.2\nE,1D,7,8,9,0.3,0.3,0.04\n");
+  ASSERT_EQ(f.records.size(), 5u);
+  EXPECT_EQ(f.records[0].known, KnownComponents::kAll);
+  EXPECT_EQ(f.records[1].known, KnownComponents::kHorizontal);
+  EXPECT_EQ(f.records[1].use, PointUse::kControl);
+  EXPECT_EQ(f.records[1].coords.head<2>(), Eigen::Vector2d(4, 5));
+  EXPECT_TRUE(std::isnan(f.records[1].coords[2]));
+  EXPECT_NEAR((*f.records[1].covariance)(1, 1), 0.02 * 0.02, 1e-15);
+  EXPECT_NEAR((*f.records[1].covariance)(2, 2), 0.02 * 0.02, 1e-15);  // placeholder: largest
+  EXPECT_EQ(f.records[2].known, KnownComponents::kHeight);
+  EXPECT_TRUE(std::isnan(f.records[2].coords[0]) && std::isnan(f.records[2].coords[1]));
+  EXPECT_EQ(f.records[2].coords[2], 9.0);
+  EXPECT_NEAR((*f.records[2].covariance)(0, 0), 0.05 * 0.05, 1e-15);
+  EXPECT_TRUE(std::isnan(f.records[3].coords[2]));  // the height 99 is read, not kept
+  EXPECT_EQ(f.records[3].known, KnownComponents::kHorizontal);
+  EXPECT_TRUE(std::isnan(f.records[4].coords[0]));
+  EXPECT_EQ(known_mask(KnownComponents::kHorizontal), 3u);
+  EXPECT_STREQ(known_components_name(KnownComponents::kHeight), "height");
+  // A correlation with an unknown axis is not kept (may be empty).
+  const CoordinateFile r =
+      read("id,type,x,y,z,sx,sy,sz,rxy,rxz,ryz\nA,horizontal,1,2,,0.1,0.1,,0.5,,\n");
+  EXPECT_NEAR((*r.records[0].covariance)(0, 1), 0.5 * 0.01, 1e-15);
+  EXPECT_EQ((*r.records[0].covariance)(0, 2), 0.0);
+  // Errors: an empty coordinate of a point not typed partial, or one it says it knows; a bad
+  // number in an unknown coordinate; a partial point in ECEF.
+  EXPECT_EQ(read_error("id,type,x,y,z\nA,control,1,2,3\nB,control,1,2,\n"),
+            "pts.csv:3: column 5 (\"\"): empty coordinate (a point known only horizontally or "
+            "only in height needs the type horizontal or height in a type column)");
+  EXPECT_EQ(read_error("id,x,y,z\nA,1,,3\n"),
+            "pts.csv:2: column 3 (\"\"): empty coordinate (a point known only horizontally or "
+            "only in height needs the type horizontal or height in a type column)");
+  EXPECT_EQ(read_error("id,type,x,y,z\nB,horizontal,1,,\n"),
+            "pts.csv:2: column 4 (\"\"): empty coordinate, but the point type says it is known");
+  EXPECT_THAT(read_error("id,type,x,y,z\nB,height,1x,2,3\n"),
+              HasSubstr("pts.csv:2: column 3 (\"1x\")"));
+  EXPECT_THAT(read_error("id,type,x,y,z\nB,horizontal,1,2,\n", Frame::ecef()),
+              HasSubstr("pts.csv:2: column 2 (\"horizontal\"): a point known only horizontally or "
+                        "only in height needs a frame with a height axis"));
 }
 
 }  // namespace
