@@ -1136,9 +1136,10 @@ TEST(AdjustmentStatisticsPartial, SiteCalibrationMatchesMonteCarlo) {
   partial_monte_carlo(true, 8204);
 }
 
-// Information only adds: without the height-only points every parameter's standard deviation is
-// at least as large, and the tilts (rotation about x and y) and the vertical shift grow clearly;
-// without the horizontal-only points the rotation about the vertical does.
+// Information only adds: without the height-only points the rotation and scale standard
+// deviations are at least as large (T0 is not compared: it sits at the weighted centroid, which
+// moves), the tilts (rotation about x and y) and the vertical precision of an adjusted point grow
+// clearly; without the horizontal-only points the rotation about the vertical does.
 TEST(AdjustmentStatisticsPartial, LeavingOutPartialPointsWidensThePrecision) {
   std::mt19937_64 rng(8205);
   Scene sc = partial_scene(rng);
@@ -1146,7 +1147,8 @@ TEST(AdjustmentStatisticsPartial, LeavingOutPartialPointsWidensThePrecision) {
   sc.truth.translation = Eigen::Vector3d(500000.0, 5500000.0, 300.0) -
                          sc.truth.scale * Eigen::Vector3d(1000, 2000, 100);
   sc.obs.target = sc.truth.apply(sc.obs.source);
-  const auto sd = [&](unsigned char leave_out) {
+  sc.obs.target = noisy_target(rng, sc.obs, 0.0);  // sigma0 > 0: the a-posteriori sd below
+  const auto stats = [&](unsigned char leave_out) {
     Observations o = sc.obs;
     o.weights = Eigen::VectorXd::Ones(o.size());
     for (Eigen::Index i = 0; i < o.size(); ++i) {
@@ -1155,17 +1157,24 @@ TEST(AdjustmentStatisticsPartial, LeavingOutPartialPointsWidensThePrecision) {
     const AdjustmentStatistics st =
         compute_adjustment_statistics(o, adjusted(sc.truth, TransformType::kSimilarity));
     EXPECT_TRUE(st.ok()) << st.reason;
-    return Eigen::VectorXd(st.parameter_sd_a_priori);
+    return st;
   };
-  const Eigen::VectorXd all = sd(0), no_height = sd(4), no_horizontal = sd(3);
-  for (int k = 0; k < 7; ++k) {
-    EXPECT_GE(no_height[k], all[k] * (1.0 - 1e-12)) << "parameter " << k;
-    EXPECT_GE(no_horizontal[k], all[k] * (1.0 - 1e-12)) << "parameter " << k;
+  const AdjustmentStatistics all = stats(0), no_height = stats(4), no_horizontal = stats(3);
+  for (int k : {0, 1, 2, 6}) {
+    EXPECT_GE(no_height.parameter_sd_a_priori[k], all.parameter_sd_a_priori[k] * (1.0 - 1e-12))
+        << "parameter " << k;
+    EXPECT_GE(no_horizontal.parameter_sd_a_priori[k], all.parameter_sd_a_priori[k] * (1.0 - 1e-12))
+        << "parameter " << k;
   }
-  EXPECT_GT(no_height[0], 1.05 * all[0]);      // tilt about x
-  EXPECT_GT(no_height[1], 1.05 * all[1]);      // tilt about y
-  EXPECT_GT(no_height[5], 1.05 * all[5]);      // T0_z
-  EXPECT_GT(no_horizontal[2], 1.05 * all[2]);  // azimuth
+  EXPECT_GT(no_height.parameter_sd_a_priori[0], 1.05 * all.parameter_sd_a_priori[0]);  // tilt x
+  EXPECT_GT(no_height.parameter_sd_a_priori[1], 1.05 * all.parameter_sd_a_priori[1]);  // tilt y
+  // The adjusted height of a 3-D point (a fixed function of the parameters), a priori sigma0 1.
+  const auto vertical = [](const AdjustmentStatistics& st) {
+    return st.points[0].adjusted_sd[2] / st.sigma0;
+  };
+  EXPECT_GT(vertical(no_height), 1.02 * vertical(all));
+  EXPECT_GT(no_horizontal.parameter_sd_a_priori[2],
+            1.05 * all.parameter_sd_a_priori[2]);  // azimuth
 }
 
 // A partial point alone does not determine what it does not observe: height-only points and one

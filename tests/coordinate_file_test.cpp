@@ -267,7 +267,9 @@ TEST(CoordinateFileTest, MalformedInputsNameLineAndCause) {
        "pts.csv:1: 7 columns and no header: name the columns with a header line (e.g. "
        "id,x,y,z,sigma) or --columns (e.g. PNEZD, id,x,y,z,skip); a file without either has "
        "exactly id c1 c2 c3"},
-      {"empty field", "P1,1,,3\n", "pts.csv:1: column 3 (\"\"): empty field"},
+      {"empty field", "P1,1,,3\n",
+       "pts.csv:1: column 3 (\"\"): empty coordinate (a point known only horizontally or only in "
+       "height needs the type horizontal or height in a type column)"},
       {"sign after a plus", "P1 1 +-2 3\n", "pts.csv:1: column 3 (\"+-2\"): not a number"},
       {"wrong count", "P1 1 2\n", "pts.csv:1: 3 columns, expected 4 (id c1 c2 c3)"},
       {"count changes", "P1 1 2 3\nP2 1 2 3 0.1\n",
