@@ -203,7 +203,8 @@ PointResidual point_residual(const FitProblem& p, Eigen::Index i, bool rejected,
   r.id = std::string(p.ids[k]);
   r.check = p.check[k];
   r.rejected = rejected;
-  r.weight = r.rejected ? 0.0 : p.weights(i);
+  // A partial point is not in the closed form (weight 0 there) but in the adjustment (weight 1).
+  r.weight = r.rejected ? 0.0 : p.partial(i) ? 1.0 : p.weights(i);
   r.model_line = p.model_line[k];
   r.control_line = p.control_line[k];
   r.model = p.model().col(i);
