@@ -30,7 +30,7 @@ cli_case(partial.placeholders_unused ARGS --exit 0 -- ${GEORIENT_BASH} -c [=[
   [ "$a" = "$b" ]
 ]=] ${_bin} ${_sample}/model.csv ${_sample}/control_partial.csv ${_pt}/placeholders.csv)
 cli_case(partial.too_few_3d_points
-  ARGS --exit 3 --stderr "the closed form starts from the control points known in 3-D: 2 of them; the 7 horizontal-only and 3 height-only points join in the adjustment"
+  ARGS --exit 3 --stderr "the closed form starts from the control points known in 3-D: 2 of them. the 7 horizontal-only and 3 height-only points join in the adjustment"
   -- ${_bin} solve ${_sample}/model.csv ${_pt}/two_3d_points.csv --control-frame utm:32N --refine)
 cli_case(partial.needs_refine
   ARGS --exit 2 --stderr "control points typed horizontal or height .* are used by the adjustment only: add --refine"
