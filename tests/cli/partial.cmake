@@ -20,6 +20,8 @@ cli_case(partial.sample
   --file-regex ${_ptw}.json "\"known\": \"height\""
   --file-regex ${_ptw}.json "\"horizontal\": null"
   --file-regex ${_ptw}.html "control \\(height only\\)"
+  --stdout "Initial estimate .* on the 5 control points known in 3-D \\(7 partial points not\\)"
+  --file-regex ${_ptw}.html "on the 5 control points known in 3-D \\(7 partial points not\\)"
   -- ${_bin} solve ${_sample}/model.csv ${_sample}/control_partial.csv --control-frame utm:32N
   --refine --json ${_ptw}.json --report ${_ptw}.html)
 # The numbers in the unknown coordinates are read (checked as numbers) but not used: the same

@@ -278,6 +278,8 @@ struct SolveReport {
   /// Control points in the final fit (not check, not rejected), and those rejected.
   int fitted_count() const;
   std::vector<std::string> rejected_ids() const;
+  /// Partial control points (horizontal / height): the adjustment uses them, the closed form not.
+  int partial_control_count() const;
   /// A usable closed form, and a usable adjustment when one was asked for.
   bool ok() const { return estimate.ok() && reason.empty(); }
   /// Why the job is not ok; empty when it is: "<status>: <reason>" of the closed form, or with

@@ -274,11 +274,14 @@ std::string parameters_section(const SolveReport& r) {
   }
   if (r.refinement) {
     const std::vector<std::string> later = r.rejected_ids();
+    const int partial = r.partial_control_count();
     s += "<h3>Initial estimate</h3>\n";
     s += fmt::format(
-        "<p class=\"initial-estimate\">The {} on all {} control points{}, {} "
+        "<p class=\"initial-estimate\">The {} on {} {} control points{}{}, {} "
         "weights: where the adjustment started. Not used for the residuals.</p>\n",
-        esc(initial_estimate_name(r)), r.estimate.diagnostics.num_points,
+        esc(initial_estimate_name(r)), partial > 0 ? "the" : "all",
+        r.estimate.diagnostics.num_points,
+        partial > 0 ? fmt::format(" known in 3-D ({} partial points not)", partial) : std::string(),
         later.empty() ? std::string() : " (" + id_list(later) + " included, rejected later)",
         r.request.weighting == Weighting::kSigma ? "1/&#963;&#178;" : "unit");
     s += transform_table(r, r.estimate.similarity, r.estimate.affine, nullptr);

@@ -381,12 +381,16 @@ std::string final_origin(const SolveReport& r) {
   return fmt::format("{} on {} points", how, r.fitted_count());
 }
 
+// Partial control points (horizontal / height) are not in the closed form: it takes the points
+// known in 3-D only.
 std::string initial_point_set(const SolveReport& r) {
   const std::vector<std::string> later = r.rejected_ids();
-  return fmt::format("all {} control points{}", r.estimate.diagnostics.num_points,
-                     later.empty()
-                         ? std::string()
-                         : fmt::format(", {} included (rejected later)", fmt::join(later, " ")));
+  const int partial = r.partial_control_count();
+  return fmt::format(
+      "{} {} control points{}{}", partial > 0 ? "the" : "all", r.estimate.diagnostics.num_points,
+      partial > 0 ? fmt::format(" known in 3-D ({} partial points not)", partial) : std::string(),
+      later.empty() ? std::string()
+                    : fmt::format(", {} included (rejected later)", fmt::join(later, " ")));
 }
 
 std::string axes_words(const FrameDescription& d) {

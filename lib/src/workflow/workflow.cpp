@@ -135,6 +135,12 @@ int SolveReport::fitted_count() const {
   }));
 }
 
+int SolveReport::partial_control_count() const {
+  return static_cast<int>(std::count_if(points.begin(), points.end(), [](const PointResidual& p) {
+    return !p.check && p.known != KnownComponents::kAll;
+  }));
+}
+
 std::vector<std::string> SolveReport::rejected_ids() const {
   std::vector<std::string> ids;
   for (const PointResidual& p : points) {
