@@ -262,6 +262,50 @@ TEST(ParameterConstraintsRefine, HeldTranslationAndAngleReachTheOptimum) {
             (std::vector<std::string>{"rx", "rz", "T0_x", "T0_y", "log_scale"}));
 }
 
+// Eight points with a random full covariance each (SDs 1-4 cm in random directions): the
+// correlated noise of the Monte Carlo tests below.
+struct NoisyBlock {
+  Eigen::Matrix3Xd source, clean_target;
+  std::vector<Eigen::Matrix3d> cov, chol;
+};
+
+NoisyBlock noisy_block(std::mt19937_64& rng, const SimilarityTransform& truth,
+                       const Eigen::Matrix3Xd& p) {
+  NoisyBlock b;
+  b.source = p;
+  b.clean_target = ((truth.scale * truth.rotation) * p).colwise() + truth.translation;
+  std::uniform_real_distribution<double> un(0.01, 0.04);
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const Eigen::Matrix3d g = testing::random_rotation(rng);
+    const Eigen::Vector3d sd(un(rng), un(rng), un(rng));
+    b.cov.push_back(g * sd.cwiseAbs2().asDiagonal() * g.transpose());
+    b.chol.emplace_back(b.cov.back().llt().matrixL());
+  }
+  return b;
+}
+
+// One trial: the clean targets plus noise drawn from each covariance, solved by the constrained
+// closed form and then the adjustment with the held parameters.
+RefineResult noisy_constrained_solve(const NoisyBlock& b, std::mt19937_64& rng,
+                                     std::normal_distribution<double>& g, const RefineOptions& o) {
+  Observations obs;
+  obs.source = b.source;
+  obs.target = b.clean_target;
+  for (Eigen::Index i = 0; i < b.source.cols(); ++i) {
+    obs.target.col(i) +=
+        b.chol[static_cast<std::size_t>(i)] * Eigen::Vector3d(g(rng), g(rng), g(rng));
+  }
+  obs.target_covariances = b.cov;
+  const ConstrainedStart cf =
+      constrained_closed_form(obs.source, obs.target, obs.reference_weights(), o.type, o.fixed);
+  if (!cf.ok()) {
+    RefineResult failed;
+    failed.reason = "constrained closed form: " + cf.reason;
+    return failed;
+  }
+  return refine(obs, cf.similarity, o);
+}
+
 // Monte Carlo of a constrained adjustment with full correlated covariances: the reported standard
 // deviations of the free parameters match the sample standard deviations within 10 % (600
 // trials: the sampling error of an SD is ~2.9 %), and the global test rejects at its level.
@@ -274,15 +318,7 @@ void constrained_monte_carlo(ConstrainedModel model, std::uint64_t seed) {
       model == ConstrainedModel::kTranslation ? Eigen::Matrix3d::Identity() : rot_z(kappa);
   const Eigen::Vector3d t(500000.0, 5500000.0, 300.0);
   const SimilarityTransform truth(s, r, t);
-  const Eigen::Matrix3Xd clean = ((s * r) * p).colwise() + t;
-  std::vector<Eigen::Matrix3d> cov, chol;
-  std::uniform_real_distribution<double> un(0.01, 0.04);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix3d g = testing::random_rotation(rng);
-    const Eigen::Vector3d sd(un(rng), un(rng), un(rng));
-    cov.push_back(g * sd.cwiseAbs2().asDiagonal() * g.transpose());
-    chol.emplace_back(cov.back().llt().matrixL());
-  }
+  const NoisyBlock block = noisy_block(rng, truth, p);
   const TransformType type = constrained_model_type(model);
   const ParameterConstraints c = constrained_model_constraints(model);
   const int u = c.free_count(type);
@@ -295,18 +331,8 @@ void constrained_monte_carlo(ConstrainedModel model, std::uint64_t seed) {
   o.type = type;
   o.fixed = c;
   for (int trial = 0; trial < trials; ++trial) {
-    Observations obs;
-    obs.source = p;
-    obs.target = clean;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      obs.target.col(i) += chol[i] * Eigen::Vector3d(g(rng), g(rng), g(rng));
-    }
-    obs.target_covariances = cov;
-    const ConstrainedStart cf =
-        constrained_closed_form(obs.source, obs.target, obs.reference_weights(), type, c);
-    ASSERT_TRUE(cf.ok()) << cf.reason;
-    const RefineResult res = refine(obs, cf.similarity, o);
-    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
+    const RefineResult res = noisy_constrained_solve(block, rng, g, o);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok()) << res.reason;
     const AdjustmentStatistics& st = *res.statistics;
     ASSERT_EQ(st.num_parameters, u);
     const SimilarityTransform& e = res.transform.similarity;
@@ -364,15 +390,7 @@ void held_propagation_monte_carlo(TransformType type, const ParameterConstraints
     if (c.fixed[3 + k]) t[k] = c.value[3 + k];
   }
   const SimilarityTransform truth(s, r, t);
-  const Eigen::Matrix3Xd clean = ((s * r) * p).colwise() + t;
-  std::vector<Eigen::Matrix3d> cov, chol;
-  std::uniform_real_distribution<double> un(0.01, 0.04);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Matrix3d g = testing::random_rotation(rng);
-    const Eigen::Vector3d sd(un(rng), un(rng), un(rng));
-    cov.push_back(g * sd.cwiseAbs2().asDiagonal() * g.transpose());
-    chol.emplace_back(cov.back().llt().matrixL());
-  }
+  const NoisyBlock block = noisy_block(rng, truth, p);
   Eigen::Matrix3Xd query(3, 3);
   query.col(0) = Eigen::Vector3d(1000, 2000, 100);
   query.col(1) = Eigen::Vector3d(1150, 2150, 250);
@@ -386,18 +404,8 @@ void held_propagation_monte_carlo(TransformType type, const ParameterConstraints
   o.fixed = c;
   const std::size_t full = type == TransformType::kSimilarity ? 7 : 6;
   for (int trial = 0; trial < trials; ++trial) {
-    Observations obs;
-    obs.source = p;
-    obs.target = clean;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      obs.target.col(i) += chol[i] * Eigen::Vector3d(g(rng), g(rng), g(rng));
-    }
-    obs.target_covariances = cov;
-    const ConstrainedStart cf =
-        constrained_closed_form(obs.source, obs.target, obs.reference_weights(), type, c);
-    ASSERT_TRUE(cf.ok()) << cf.reason;
-    const RefineResult res = refine(obs, cf.similarity, o);
-    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok());
+    const RefineResult res = noisy_constrained_solve(block, rng, g, o);
+    ASSERT_TRUE(res.ok() && res.statistics && res.statistics->ok()) << res.reason;
     const AdjustmentStatistics& st = *res.statistics;
     ASSERT_EQ(st.full_parameter_names.size(), full);
     ASSERT_EQ(st.full_covariance.rows(), static_cast<Eigen::Index>(full));
