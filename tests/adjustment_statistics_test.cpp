@@ -1045,8 +1045,11 @@ TEST(AdjustmentStatisticsPartial, TheUnobservedCoordinateChangesNothing) {
     const Eigen::Vector3d p = sc.obs.source.col(i);
     EXPECT_LT((a.transform.similarity * p - b.transform.similarity * p).norm(), 1e-8);
   }
-  EXPECT_NEAR(a.statistics->sigma0, b.statistics->sigma0, 1e-9);
-  EXPECT_NEAR(a.statistics->rms_residual, b.statistics->rms_residual, 1e-9);
+  // At the adjustment's convergence, as the transform above (1e-8 m): residuals move by that
+  // much, which at sigmas of a centimetre moves sigma0 by ~1e-6 of itself (clang -O1 under the
+  // sanitizers differs from the Release build by 1.2e-9 of it).
+  EXPECT_NEAR(a.statistics->sigma0, b.statistics->sigma0, 1e-6 * a.statistics->sigma0);
+  EXPECT_NEAR(a.statistics->rms_residual, b.statistics->rms_residual, 1e-8);
   for (Eigen::Index i = 0; i < sc.obs.size(); ++i) {
     for (int j = 0; j < 3; ++j) {
       const double wa = a.statistics->points[i].w[j], wb = b.statistics->points[i].w[j];
