@@ -108,17 +108,17 @@ case "$what" in
     "$bin" transform utm.json --matrix-out utm.matrix.txt >/dev/null
     [ "$(grep -c . utm.matrix.txt)" = 4 ] || fail "not 4 lines"
     [ "$(sed -n 4p utm.matrix.txt)" = "0 0 0 1" ] || fail "last row not 0 0 0 1"
-    "$bin" apply utm.json model.csv utm.apply.csv >/dev/null
+    "$bin" apply utm.json model.csv "utm.$what.apply.csv" >/dev/null
     # target = M [p; 1], M row-major: an independent computation in awk.
     xyz model.csv | awk 'NR == FNR { for (j = 1; j <= 4; j++) m[FNR, j] = $j; next }
       { for (r = 1; r <= 3; r++) printf "%.17g%s", m[r,1] * $1 + m[r,2] * $2 + m[r,3] * $3 + m[r,4], (r < 3 ? " " : "\n") }' \
       utm.matrix.txt - >utm.awk.txt
-    xyz utm.apply.csv >utm.apply.txt
-    check_rel utm.awk.txt utm.apply.txt 1e-9 "awk 4x4 vs apply"
+    xyz "utm.$what.apply.csv" >"utm.$what.apply.txt"
+    check_rel utm.awk.txt "utm.$what.apply.txt" 1e-9 "awk 4x4 vs apply"
     # apply reads the matrix as a transform too (frames local): the same points.
     "$bin" apply utm.matrix.txt model.csv utm.apply_matrix.csv >/dev/null
     xyz utm.apply_matrix.csv >utm.apply_matrix.txt
-    check_rel utm.apply_matrix.txt utm.apply.txt 1e-12 "apply of the matrix vs apply of the file"
+    check_rel utm.apply_matrix.txt "utm.$what.apply.txt" 1e-12 "apply of the matrix vs apply of the file"
     ;;
   helmert | affine)
     "$bin" transform utm.json --proj-out "utm.$what.proj" --proj-form "$what" >/dev/null
@@ -127,11 +127,11 @@ case "$what" in
       grep -q " +convention=position_vector" utm.helmert.proj || fail "no convention"
       grep -q " +exact" utm.helmert.proj || fail "no +exact"
     fi
-    "$bin" apply utm.json model.csv utm.apply.csv >/dev/null
+    "$bin" apply utm.json model.csv "utm.$what.apply.csv" >/dev/null
     # shellcheck disable=SC2046  # the PROJ string is a word list
     xyz model.csv | cct -d 12 $(cat "utm.$what.proj") | awk '{ print $1, $2, $3 }' >"utm.$what.cct.txt"
-    xyz utm.apply.csv >utm.apply.txt
-    check_rel "utm.$what.cct.txt" utm.apply.txt 1e-9 "cct $what vs apply"
+    xyz "utm.$what.apply.csv" >"utm.$what.apply.txt"
+    check_rel "utm.$what.cct.txt" "utm.$what.apply.txt" 1e-9 "cct $what vs apply"
     ;;
   pipeline)
     "$bin" transform crs.json --proj-out crs.proj >crs.transform.txt
